@@ -1,0 +1,62 @@
+//! Argument parsing and dispatch for the `pileseg` binary. One file per subcommand.
+//!
+//! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
+//! problem), 2 on a usage error (clap's own message).
+
+mod info;
+
+use clap::{Parser, Subcommand};
+
+/// One-click segmentation of piled objects from depth maps.
+#[derive(Parser)]
+#[command(name = "pileseg", version, about)]
+struct Cli {
+    /// Worker threads (0 = RAYON_NUM_THREADS, else one per core).
+    #[arg(long, global = true, default_value_t = 0)]
+    threads: usize,
+    /// No progress bars.
+    #[arg(long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print the version, the enabled features and the thread count.
+    Info,
+}
+
+/// Options every subcommand may read.
+pub struct Global {
+    /// Whether progress bars are off.
+    #[allow(dead_code, reason = "read by the subcommands that draw progress bars")]
+    pub quiet: bool,
+}
+
+/// Parses the arguments, runs the subcommand, and returns the process exit code.
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    if let Err(e) = pileseg::parallel::init_threads(cli.threads) {
+        eprintln!("pileseg: {e}");
+        return 1;
+    }
+    let global = Global { quiet: cli.quiet };
+    let result = match cli.command {
+        Command::Info => info::run(&global),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("pileseg: {e}");
+            1
+        }
+    }
+}

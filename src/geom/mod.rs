@@ -1,0 +1,14 @@
+//! Geometry shared by the simulation and the renderer: vectors, quaternions, rigid
+//! transforms, boxes and triangle meshes. SI units (metres), right-handed, z up in world.
+
+mod aabb;
+mod mesh;
+mod quat;
+mod transform;
+mod vec3;
+
+pub use aabb::Aabb;
+pub use mesh::TriMesh;
+pub use quat::Quat;
+pub use transform::Transform;
+pub use vec3::Vec3;

@@ -1,0 +1,28 @@
+//! # pileseg
+//!
+//! One-click instance segmentation of objects piled in bulk, from depth maps, with a fully
+//! convolutional network (FCN-DOL, after Grard et al., 2018) trained only on synthetic
+//! data that the crate generates itself: rigid-body drops into a bin, ray-traced active
+//! stereo, semi-global matching. Everything is written from scratch in Rust; faer provides
+//! the matrix products.
+//!
+//! Modules, each one concept (see `DESIGN.md` of the project):
+//! - [`tensor`]: `f32` tensors and the kernels (GEMM, convolutions, pooling).
+//! - [`geom`]: vectors, quaternions, transforms, meshes.
+//! - [`io`]: atomic writes, PNG files.
+//! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
+//!
+//! Every fallible function returns [`Result`] with the one [`Error`] type.
+
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod geom;
+pub mod io;
+pub mod parallel;
+pub mod raster;
+pub mod tensor;
+
+pub use error::{Error, Result};
+pub use raster::Raster;

@@ -1,0 +1,102 @@
+//! [`Tensor`]: an owned, contiguous, row-major `f32` buffer with a shape.
+
+use crate::{Error, Result};
+
+/// An owned `f32` tensor: contiguous row-major data and a shape of any rank.
+/// Images and feature maps are NCHW: `[batch, channels, height, width]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tensor {
+    shape: Vec<usize>,
+    data: Vec<f32>,
+}
+
+impl Tensor {
+    /// Wraps `data` with `shape`; errors unless the element counts agree.
+    pub fn from_vec(shape: &[usize], data: Vec<f32>) -> Result<Self> {
+        let n: usize = shape.iter().product();
+        if n != data.len() {
+            return Err(Error::shape("tensor", format!("{} values for shape {:?}", data.len(), shape)));
+        }
+        Ok(Tensor { shape: shape.to_vec(), data })
+    }
+
+    /// A tensor of zeros.
+    pub fn zeros(shape: &[usize]) -> Self {
+        Tensor::full(shape, 0.0)
+    }
+
+    /// A tensor filled with `value`.
+    pub fn full(shape: &[usize], value: f32) -> Self {
+        Tensor { shape: shape.to_vec(), data: vec![value; shape.iter().product()] }
+    }
+
+    /// A rank-0 tensor (a scalar).
+    pub fn scalar(value: f32) -> Self {
+        Tensor { shape: Vec::new(), data: vec![value] }
+    }
+
+    /// The shape.
+    #[inline]
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    /// Number of dimensions.
+    #[inline]
+    pub fn rank(&self) -> usize {
+        self.shape.len()
+    }
+
+    /// Number of elements.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.data.len()
+    }
+
+    /// Whether the tensor holds no element.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// The elements, row-major.
+    #[inline]
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// The elements, row-major, mutable.
+    #[inline]
+    pub fn data_mut(&mut self) -> &mut [f32] {
+        &mut self.data
+    }
+
+    /// Consumes the tensor, returning its elements.
+    pub fn into_vec(self) -> Vec<f32> {
+        self.data
+    }
+
+    /// The same data with another shape of equal element count (no copy).
+    pub fn reshape(self, shape: &[usize]) -> Result<Self> {
+        let n: usize = shape.iter().product();
+        if n != self.data.len() {
+            return Err(Error::shape("reshape", format!("{:?} to {:?}", self.shape, shape)));
+        }
+        Ok(Tensor { shape: shape.to_vec(), data: self.data })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_are_checked() {
+        assert!(Tensor::from_vec(&[2, 3], vec![0.0; 5]).is_err());
+        let t = Tensor::from_vec(&[2, 3], (0..6).map(|v| v as f32).collect()).unwrap();
+        let r = t.reshape(&[3, 2]).unwrap();
+        assert_eq!(r.shape(), &[3, 2]);
+        assert!(r.reshape(&[4]).is_err());
+        assert_eq!(Tensor::scalar(2.0).len(), 1);
+    }
+}
