@@ -84,6 +84,46 @@ impl Tensor {
         }
         Ok(Tensor { shape: shape.to_vec(), data: self.data })
     }
+
+    /// A borrowed view of the shape and data (no copy).
+    #[inline]
+    pub fn view(&self) -> TensorView<'_> {
+        TensorView { shape: &self.shape, data: &self.data }
+    }
+
+    /// Changes the shape in place, reusing the buffer: no allocation when the capacity
+    /// suffices. The contents afterwards are unspecified (kernels writing into the tensor
+    /// overwrite them); new elements are zero.
+    pub fn resize_to(&mut self, shape: &[usize]) {
+        let n: usize = shape.iter().product();
+        self.data.resize(n, 0.0);
+        self.shape.clear();
+        self.shape.extend_from_slice(shape);
+    }
+
+    /// The four dimensions of an NCHW tensor, or an error naming `op`.
+    pub fn dims4(&self, op: &'static str) -> Result<[usize; 4]> {
+        match self.shape[..] {
+            [n, c, h, w] => Ok([n, c, h, w]),
+            _ => Err(Error::shape(op, format!("expected an NCHW tensor, got shape {:?}", self.shape))),
+        }
+    }
+}
+
+/// A borrowed view of a tensor: its shape and its contiguous row-major data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TensorView<'a> {
+    /// The shape.
+    pub shape: &'a [usize],
+    /// The elements, row-major.
+    pub data: &'a [f32],
+}
+
+impl TensorView<'_> {
+    /// Copies the view into an owned tensor.
+    pub fn to_tensor(&self) -> Tensor {
+        Tensor { shape: self.shape.to_vec(), data: self.data.to_vec() }
+    }
 }
 
 #[cfg(test)]
@@ -98,5 +138,18 @@ mod tests {
         assert_eq!(r.shape(), &[3, 2]);
         assert!(r.reshape(&[4]).is_err());
         assert_eq!(Tensor::scalar(2.0).len(), 1);
+    }
+
+    #[test]
+    fn resize_reuses_the_buffer() {
+        let mut t = Tensor::zeros(&[2, 3, 4, 5]);
+        let ptr = t.data().as_ptr();
+        t.resize_to(&[1, 3, 4, 5]);
+        assert_eq!(t.shape(), &[1, 3, 4, 5]);
+        assert_eq!(t.len(), 60);
+        assert_eq!(t.data().as_ptr(), ptr);
+        assert_eq!(t.dims4("x").unwrap(), [1, 3, 4, 5]);
+        assert!(Tensor::zeros(&[3]).dims4("x").is_err());
+        assert_eq!(t.view().to_tensor(), t);
     }
 }

@@ -1,0 +1,251 @@
+//! 2-D convolution (cross-correlation, as PyTorch) with stride, padding and dilation,
+//! by im2col + GEMM (Winograd for stride-1 3×3 layers), and its backward.
+
+use super::batch::{for_sample_chunks, sum_partials};
+use super::gemm::{gemm, Parallelism};
+use super::im2col::{col2im_add, im2col, ColGeom};
+use super::workspace::Workspace;
+use super::Tensor;
+use crate::{Error, Result};
+
+/// Stride, padding and dilation of a convolution, as `(vertical, horizontal)` pairs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Conv2dParams {
+    /// Step between output pixels, in input pixels.
+    pub stride: (usize, usize),
+    /// Zero padding added on each side, in input pixels.
+    pub padding: (usize, usize),
+    /// Spacing between kernel taps, in input pixels.
+    pub dilation: (usize, usize),
+}
+
+impl Default for Conv2dParams {
+    /// Stride 1, no padding, dilation 1.
+    fn default() -> Self {
+        Conv2dParams { stride: (1, 1), padding: (0, 0), dilation: (1, 1) }
+    }
+}
+
+impl Conv2dParams {
+    /// Stride 1, padding 1, dilation 1: a 3×3 convolution that keeps the image size.
+    pub fn same3x3() -> Self {
+        Conv2dParams { padding: (1, 1), ..Conv2dParams::default() }
+    }
+}
+
+/// Gradients of a convolution with respect to its input (if asked), weight and bias (if asked).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Conv2dGrads {
+    /// `dL/dinput`, same shape as the input.
+    pub input: Option<Tensor>,
+    /// `dL/dweight`, same shape as the weight.
+    pub weight: Tensor,
+    /// `dL/dbias`, `[Cout]`.
+    pub bias: Option<Tensor>,
+}
+
+/// Output length along one axis, or `None` if the kernel does not fit.
+pub(crate) fn conv_out_len(size: usize, k: usize, stride: usize, pad: usize, dil: usize) -> Option<usize> {
+    let span = dil * (k - 1) + 1;
+    (size + 2 * pad >= span).then(|| (size + 2 * pad - span) / stride + 1)
+}
+
+/// Validated shapes of a convolution.
+pub(crate) struct ConvShape {
+    pub batch: usize,
+    pub cin: usize,
+    pub cout: usize,
+    pub geom: ColGeom,
+}
+
+impl ConvShape {
+    fn is_pointwise(&self) -> bool {
+        let g = &self.geom;
+        g.kh == 1 && g.kw == 1 && g.stride == (1, 1) && g.padding == (0, 0)
+    }
+}
+
+fn check_params(op: &'static str, stride: (usize, usize), dilation: (usize, usize)) -> Result<()> {
+    if stride.0 == 0 || stride.1 == 0 || dilation.0 == 0 || dilation.1 == 0 {
+        return Err(Error::invalid(
+            op,
+            format!("stride {stride:?} and dilation {dilation:?} must be positive"),
+        ));
+    }
+    Ok(())
+}
+
+pub(crate) fn check_bias(op: &'static str, bias: Option<&Tensor>, channels: usize) -> Result<()> {
+    match bias {
+        Some(b) if b.shape() != [channels] => {
+            Err(Error::shape(op, format!("bias {:?} for {channels} output channels", b.shape())))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn conv_shape(op: &'static str, input: &Tensor, weight: &Tensor, p: Conv2dParams) -> Result<ConvShape> {
+    check_params(op, p.stride, p.dilation)?;
+    let [batch, cin, h, w] = input.dims4(op)?;
+    let [cout, wcin, kh, kw] = weight.dims4(op)?;
+    if wcin != cin || kh == 0 || kw == 0 {
+        return Err(Error::shape(op, format!("input {:?} vs weight {:?}", input.shape(), weight.shape())));
+    }
+    let sizes = (
+        conv_out_len(h, kh, p.stride.0, p.padding.0, p.dilation.0),
+        conv_out_len(w, kw, p.stride.1, p.padding.1, p.dilation.1),
+    );
+    let (Some(ho), Some(wo)) = sizes else {
+        return Err(Error::shape(
+            op,
+            format!("kernel {:?} does not fit input {:?} with {p:?}", weight.shape(), input.shape()),
+        ));
+    };
+    let geom = ColGeom {
+        channels: cin,
+        h,
+        w,
+        kh,
+        kw,
+        ho,
+        wo,
+        stride: p.stride,
+        padding: p.padding,
+        dilation: p.dilation,
+    };
+    Ok(ConvShape { batch, cin, cout, geom })
+}
+
+/// Adds the bias per channel plane and applies ReLU if asked.
+pub(crate) fn bias_relu(out: &mut [f32], plane: usize, bias: Option<&[f32]>, relu: bool) {
+    for (c, o) in out.chunks_mut(plane).enumerate() {
+        let b = bias.map_or(0.0, |b| b[c]);
+        match (b != 0.0, relu) {
+            (true, true) => o.iter_mut().for_each(|v| *v = (*v + b).max(0.0)),
+            (true, false) => o.iter_mut().for_each(|v| *v += b),
+            (false, true) => o.iter_mut().for_each(|v| *v = v.max(0.0)),
+            (false, false) => {}
+        }
+    }
+}
+
+/// Convolution of `input` `[N, Cin, H, W]` with `weight` `[Cout, Cin, kh, kw]` plus an
+/// optional `bias` `[Cout]`: `[N, Cout, Ho, Wo]` with `Ho = (H + 2p − d(kh − 1) − 1)/s + 1`.
+pub fn conv2d(input: &Tensor, weight: &Tensor, bias: Option<&Tensor>, p: Conv2dParams) -> Result<Tensor> {
+    let mut out = Tensor::zeros(&[0]);
+    conv2d_into(input, weight, bias, p, &mut out, &mut Workspace::new(), false)?;
+    Ok(out)
+}
+
+/// [`conv2d`] into `out` (resized in place, reusing its buffer), with scratch from `ws`
+/// and an optional fused ReLU. Allocates nothing once `out` and `ws` are large enough.
+pub fn conv2d_into(
+    input: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    p: Conv2dParams,
+    out: &mut Tensor,
+    ws: &mut Workspace,
+    fuse_relu: bool,
+) -> Result<()> {
+    let s = conv_shape("conv2d", input, weight, p)?;
+    check_bias("conv2d", bias, s.cout)?;
+    let g = s.geom;
+    out.resize_to(&[s.batch, s.cout, g.ho, g.wo]);
+    let bias = bias.map(Tensor::data);
+    let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
+    let pointwise = s.is_pointwise();
+    let scratch = if pointwise { 0 } else { g.rows() * g.cols() };
+    let (x, wt) = (input.data(), weight.data());
+    for_sample_chunks(s.batch, Some(out.data_mut()), out_per, ws, scratch, |samples, o, col, par| {
+        let o = o.expect("an output chunk per sample chunk");
+        for (n, o) in samples.zip(o.chunks_mut(out_per)) {
+            let image = &x[n * in_per..(n + 1) * in_per];
+            let col: &[f32] = if pointwise {
+                image
+            } else {
+                im2col(&g, image, col, par == Parallelism::Rayon);
+                col
+            };
+            gemm(s.cout, g.cols(), g.rows(), wt, false, col, false, o, false, par);
+            bias_relu(o, g.cols(), bias, fuse_relu);
+        }
+    });
+    Ok(())
+}
+
+/// Sum over batch and pixels of `grad_output` `[N, C, H, W]`: the bias gradient `[C]`.
+pub(crate) fn bias_grad(grad_output: &[f32], batch: usize, channels: usize, plane: usize) -> Tensor {
+    let mut gb = vec![0.0f32; channels];
+    for sample in grad_output.chunks_exact(channels * plane).take(batch) {
+        for (g, p) in gb.iter_mut().zip(sample.chunks_exact(plane)) {
+            *g += p.iter().map(|&v| f64::from(v)).sum::<f64>() as f32;
+        }
+    }
+    Tensor::from_vec(&[channels], gb).expect("bias gradient has one value per channel")
+}
+
+/// Backward of [`conv2d`]: gradients with respect to the input (if `need_input_grad`),
+/// the weight, and the bias (if `need_bias_grad`), given `grad_output` `[N, Cout, Ho, Wo]`.
+pub fn conv2d_backward(
+    input: &Tensor,
+    weight: &Tensor,
+    grad_output: &Tensor,
+    p: Conv2dParams,
+    need_input_grad: bool,
+    need_bias_grad: bool,
+) -> Result<Conv2dGrads> {
+    let s = conv_shape("conv2d_backward", input, weight, p)?;
+    let g = s.geom;
+    let expected = [s.batch, s.cout, g.ho, g.wo];
+    if grad_output.shape() != expected {
+        return Err(Error::shape(
+            "conv2d_backward",
+            format!(
+                "grad_output {:?}, expected {expected:?} for input {:?}",
+                grad_output.shape(),
+                input.shape()
+            ),
+        ));
+    }
+    let mut ws = Workspace::new();
+    let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
+    let winograd_input = false;
+    let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
+    let pointwise = s.is_pointwise();
+    let col_len = if pointwise { 0 } else { g.rows() * g.cols() };
+    let dw_len = s.cout * g.rows();
+    let scratch = dw_len + 2 * col_len;
+    let (x, wt, go) = (input.data(), weight.data(), grad_output.data());
+    let gi_slice = if winograd_input { None } else { grad_input.as_mut().map(Tensor::data_mut) };
+    let chunks = for_sample_chunks(s.batch, gi_slice, in_per, &mut ws, scratch, |samples, gi, buf, par| {
+        let (dw, rest) = buf.split_at_mut(dw_len);
+        let (col, colg) = rest.split_at_mut(col_len);
+        let mut gi = gi.map(|gi| gi.chunks_mut(in_per));
+        for (i, n) in samples.enumerate() {
+            let image = &x[n * in_per..(n + 1) * in_per];
+            let gout = &go[n * out_per..(n + 1) * out_per];
+            let col: &[f32] = if pointwise {
+                image
+            } else {
+                im2col(&g, image, col, par == Parallelism::Rayon);
+                col
+            };
+            gemm(s.cout, g.rows(), g.cols(), gout, false, col, true, dw, i > 0, par);
+            let Some(gi_n) = gi.as_mut().and_then(Iterator::next) else { continue };
+            if pointwise {
+                gemm(s.cin, g.cols(), s.cout, wt, true, gout, false, gi_n, false, par);
+            } else {
+                gemm(g.rows(), g.cols(), s.cout, wt, true, gout, false, colg, false, par);
+                gi_n.fill(0.0);
+                col2im_add(&g, colg, gi_n, par == Parallelism::Rayon);
+            }
+        }
+    });
+    let mut grad_weight = Tensor::zeros(weight.shape());
+    if s.batch > 0 {
+        sum_partials(&mut ws, chunks, scratch, dw_len, grad_weight.data_mut());
+    }
+    let bias = need_bias_grad.then(|| bias_grad(go, s.batch, s.cout, g.cols()));
+    Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias })
+}

@@ -1,0 +1,124 @@
+//! Max pooling with argmax indices, its backward, and max-unpooling.
+//!
+//! Indices follow PyTorch: per output element, the flat index `h·W + w` of its maximum
+//! inside its own input plane (first maximum in row-major order on ties).
+
+use rayon::prelude::*;
+
+use super::Tensor;
+use crate::{Error, Result};
+
+fn pooled_len(op: &'static str, size: usize, kernel: usize, stride: usize) -> Result<usize> {
+    if kernel == 0 || stride == 0 || size < kernel {
+        return Err(Error::shape(op, format!("kernel {kernel}, stride {stride} on size {size}")));
+    }
+    Ok((size - kernel) / stride + 1)
+}
+
+/// Max pooling of `input` `[N, C, H, W]` with a square `kernel` and `stride`, no padding:
+/// `[N, C, (H − k)/s + 1, (W − k)/s + 1]` and the argmax index of every output element.
+pub fn max_pool2d(input: &Tensor, kernel: usize, stride: usize) -> Result<(Tensor, Vec<u32>)> {
+    let mut out = Tensor::zeros(&[0]);
+    let mut indices = Vec::new();
+    max_pool2d_into(input, kernel, stride, &mut out, &mut indices)?;
+    Ok((out, indices))
+}
+
+/// [`max_pool2d`] into `out` and `indices`, reusing their buffers.
+pub fn max_pool2d_into(
+    input: &Tensor,
+    kernel: usize,
+    stride: usize,
+    out: &mut Tensor,
+    indices: &mut Vec<u32>,
+) -> Result<()> {
+    const OP: &str = "max_pool2d";
+    let [n, c, h, w] = input.dims4(OP)?;
+    let ho = pooled_len(OP, h, kernel, stride)?;
+    let wo = pooled_len(OP, w, kernel, stride)?;
+    if h * w > u32::MAX as usize {
+        return Err(Error::shape(OP, format!("plane {h}x{w} too large for u32 indices")));
+    }
+    out.resize_to(&[n, c, ho, wo]);
+    indices.resize(n * c * ho * wo, 0);
+    if out.is_empty() {
+        return Ok(());
+    }
+    let planes = input.data().par_chunks(h * w);
+    let outs = out.data_mut().par_chunks_mut(ho * wo).zip(indices.par_chunks_mut(ho * wo));
+    planes.zip(outs).for_each(|(plane, (o, idx))| {
+        for oy in 0..ho {
+            for ox in 0..wo {
+                let (mut best, mut arg) = (f32::NEG_INFINITY, oy * stride * w + ox * stride);
+                for ky in 0..kernel {
+                    let row = (oy * stride + ky) * w + ox * stride;
+                    for (kx, &v) in plane[row..row + kernel].iter().enumerate() {
+                        if v > best || v.is_nan() {
+                            best = v;
+                            arg = row + kx;
+                        }
+                    }
+                }
+                o[oy * wo + ox] = best;
+                idx[oy * wo + ox] = arg as u32;
+            }
+        }
+    });
+    Ok(())
+}
+
+fn check_indices(op: &'static str, t: &Tensor, indices: &[u32], plane_out: usize) -> Result<[usize; 4]> {
+    let dims = t.dims4(op)?;
+    if indices.len() != t.len() {
+        return Err(Error::shape(op, format!("{} indices for tensor {:?}", indices.len(), t.shape())));
+    }
+    if let Some(&bad) = indices.iter().find(|&&i| i as usize >= plane_out) {
+        return Err(Error::shape(op, format!("index {bad} outside an output plane of {plane_out} pixels")));
+    }
+    Ok(dims)
+}
+
+/// Scatters `values` (planes of `plane_in`) to `indices` inside planes of `plane_out`,
+/// adding on collisions.
+fn scatter(values: &[f32], indices: &[u32], plane_in: usize, out: &mut [f32], plane_out: usize) {
+    let src = values.par_chunks(plane_in).zip(indices.par_chunks(plane_in));
+    out.par_chunks_mut(plane_out).zip(src).for_each(|(o, (v, idx))| {
+        for (&v, &i) in v.iter().zip(idx) {
+            o[i as usize] += v;
+        }
+    });
+}
+
+/// Backward of [`max_pool2d`]: routes each output gradient to its argmax; `input_shape`
+/// is the pooled input's `[N, C, H, W]`.
+pub fn max_pool2d_backward(grad_output: &Tensor, indices: &[u32], input_shape: &[usize]) -> Result<Tensor> {
+    const OP: &str = "max_pool2d_backward";
+    let &[n, c, h, w] = input_shape else {
+        return Err(Error::shape(OP, format!("input shape {input_shape:?} is not NCHW")));
+    };
+    let [gn, gc, gh, gw] = check_indices(OP, grad_output, indices, h * w)?;
+    if (gn, gc) != (n, c) {
+        return Err(Error::shape(
+            OP,
+            format!("grad_output {:?} vs input {input_shape:?}", grad_output.shape()),
+        ));
+    }
+    let mut grad = Tensor::zeros(input_shape);
+    if !grad.is_empty() && gh * gw > 0 {
+        scatter(grad_output.data(), indices, gh * gw, grad.data_mut(), h * w);
+    }
+    Ok(grad)
+}
+
+/// Max-unpooling: places each value of `input` `[N, C, h, w]` at its index inside a
+/// zero plane of `output_hw`; `[N, C, output_hw.0, output_hw.1]`.
+pub fn max_unpool2d(input: &Tensor, indices: &[u32], output_hw: (usize, usize)) -> Result<Tensor> {
+    const OP: &str = "max_unpool2d";
+    let plane_out = output_hw.0 * output_hw.1;
+    let [n, c, h, w] = check_indices(OP, input, indices, plane_out)?;
+    let mut out = Tensor::zeros(&[n, c, output_hw.0, output_hw.1]);
+    if !out.is_empty() && h * w > 0 {
+        scatter(input.data(), indices, h * w, out.data_mut(), plane_out);
+    }
+    Ok(out)
+}
