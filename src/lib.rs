@@ -8,6 +8,7 @@
 //!
 //! Modules, each one concept (see `DESIGN.md` of the project):
 //! - [`tensor`]: `f32` tensors and the kernels (GEMM, convolutions, pooling).
+//! - [`nn`]: autodiff tape, layers, loss, optimizers, safetensors weights.
 //! - [`geom`]: vectors, quaternions, transforms, meshes.
 //! - [`io`]: atomic writes, PNG files.
 //! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
@@ -20,6 +21,7 @@
 pub mod error;
 pub mod geom;
 pub mod io;
+pub mod nn;
 pub mod parallel;
 pub mod raster;
 pub mod tensor;

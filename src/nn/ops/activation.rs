@@ -1,0 +1,47 @@
+//! Element-wise activations: ReLU and the logistic sigmoid. Both differentiate from their
+//! saved output: relu′ = [y > 0], σ′ = y (1 − y).
+
+use crate::nn::tape::{Tape, Var};
+use crate::tensor::Tensor;
+use crate::Result;
+
+/// The logistic function `1 / (1 + e^−x)`, without overflow for any finite `x`.
+#[inline]
+pub fn sigmoid_f32(x: f32) -> f32 {
+    if x >= 0.0 {
+        1.0 / (1.0 + (-x).exp())
+    } else {
+        let e = x.exp();
+        e / (1.0 + e)
+    }
+}
+
+/// Multiplies `grad` by `[y > 0]` in place: the ReLU backward from its output `y`.
+pub fn relu_mask_in_place(grad: &mut [f32], y: &[f32]) {
+    grad.iter_mut().zip(y).for_each(|(g, &y)| {
+        if y <= 0.0 {
+            *g = 0.0;
+        }
+    });
+}
+
+fn unary(tape: &mut Tape<'_>, a: Var, f: impl Fn(f32) -> f32, df_from_y: fn(f32, f32) -> f32) -> Result<Var> {
+    let x = tape.value(a);
+    let out = Tensor::from_vec(x.shape(), x.data().iter().map(|&v| f(v)).collect())?;
+    Ok(tape.record(&[a], out, move |v, g, sink| {
+        let y = v.output();
+        let data = g.data().iter().zip(y.data()).map(|(&g, &y)| df_from_y(g, y)).collect();
+        sink.add(a, Tensor::from_vec(g.shape(), data)?);
+        Ok(())
+    }))
+}
+
+/// `max(x, 0)`.
+pub fn relu(tape: &mut Tape<'_>, a: Var) -> Result<Var> {
+    unary(tape, a, |x| x.max(0.0), |g, y| if y > 0.0 { g } else { 0.0 })
+}
+
+/// `σ(x) = 1 / (1 + e^−x)`.
+pub fn sigmoid(tape: &mut Tape<'_>, a: Var) -> Result<Var> {
+    unary(tape, a, sigmoid_f32, |g, y| g * y * (1.0 - y))
+}
