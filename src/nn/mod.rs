@@ -7,7 +7,9 @@
 //! [`optim::Optimizer`]. Inference calls a layer's `infer_into` methods instead: no tape,
 //! buffers reused across calls.
 
+pub mod bench_unet;
 pub mod init;
+pub mod layers;
 pub mod ops;
 pub mod optim;
 mod store;

@@ -12,7 +12,7 @@
 //! the backward pass by that of the forward.
 
 use super::store::{ParamId, ParamStore};
-use crate::tensor::Tensor;
+use crate::tensor::{Tensor, Workspace};
 use crate::{Error, Result};
 use std::borrow::Cow;
 
@@ -103,6 +103,7 @@ pub struct Tape<'a> {
     param_of: Vec<Option<ParamId>>,
     var_of_param: Vec<Option<Var>>,
     ops: Vec<Recorded<'a>>,
+    workspace: Workspace,
 }
 
 impl<'a> Tape<'a> {
@@ -116,7 +117,19 @@ impl<'a> Tape<'a> {
             param_of: Vec::new(),
             var_of_param: vec![None; store.len()],
             ops: Vec::new(),
+            workspace: Workspace::new(),
         }
+    }
+
+    /// Takes the tape's convolution scratch (give it back with [`Tape::put_workspace`]),
+    /// so that the forward kernels reuse one buffer across layers.
+    pub fn take_workspace(&mut self) -> Workspace {
+        std::mem::take(&mut self.workspace)
+    }
+
+    /// Returns the scratch taken by [`Tape::take_workspace`].
+    pub fn put_workspace(&mut self, ws: Workspace) {
+        self.workspace = ws;
     }
 
     fn push(&mut self, value: Cow<'a, Tensor>, requires_grad: bool, param: Option<ParamId>) -> Var {
@@ -130,6 +143,11 @@ impl<'a> Tape<'a> {
     /// A constant input (data, targets): no gradient is computed for it.
     pub fn input(&mut self, value: Tensor) -> Var {
         self.push(Cow::Owned(value), false, None)
+    }
+
+    /// A constant input borrowed for the tape's lifetime (no copy).
+    pub fn input_ref(&mut self, value: &'a Tensor) -> Var {
+        self.push(Cow::Borrowed(value), false, None)
     }
 
     /// A leaf that wants its gradient ([`Gradients::of`]); for tests and input saliency.

@@ -10,6 +10,36 @@ use crate::nn::tape::{Tape, Var};
 use crate::tensor::Tensor;
 use crate::{Error, Result};
 
+/// The forward on plain buffers (no tape): writes `y` into `out` (the input's length)
+/// and returns `(μ, 1/√(σ²+ε))` per sample and group. Shapes are the caller's to check.
+pub fn group_norm_forward(
+    input: &Tensor,
+    gamma: &[f32],
+    beta: &[f32],
+    groups: usize,
+    eps: f32,
+    out: &mut [f32],
+) -> Vec<(f32, f32)> {
+    let s = input.shape();
+    let (n, c, hw) = (s[0], s[1], s[2] * s[3]);
+    let cg = c / groups;
+    let m = cg * hw;
+    debug_assert_eq!(out.len(), input.len());
+    let mut stats = Vec::with_capacity(n * groups);
+    for ng in 0..n * groups {
+        let block = &input.data()[ng * m..(ng + 1) * m];
+        let mean = block.iter().map(|&v| v as f64).sum::<f64>() / m as f64;
+        let var = block.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / m as f64;
+        let rstd = 1.0 / (var + eps as f64).sqrt();
+        stats.push((mean as f32, rstd as f32));
+        for (j, (&xv, o)) in block.iter().zip(&mut out[ng * m..(ng + 1) * m]).enumerate() {
+            let ch = (ng % groups) * cg + j / hw;
+            *o = gamma[ch] * (xv - mean as f32) * rstd as f32 + beta[ch];
+        }
+    }
+    stats
+}
+
 /// Normalizes `[N, C, H, W]` input over `groups` groups of channels; `gamma`, `beta`: `[C]`.
 pub fn group_norm(
     tape: &mut Tape<'_>,
@@ -28,23 +58,12 @@ pub fn group_norm(
             format!("input {s:?}, gamma {gs:?}, beta {bs:?}, {groups} groups: need [N, C, H, W], C % groups == 0, [C] affine"),
         ));
     }
-    let (n, c, hw) = (s[0], s[1], s[2] * s[3]);
+    let (c, hw) = (s[1], s[2] * s[3]);
     let cg = c / groups;
     let m = cg * hw;
-    let (gv, bv) = (tape.value(gamma).data(), tape.value(beta).data());
     let mut out = vec![0.0f32; input.len()];
-    let mut stats = Vec::with_capacity(n * groups); // (mean, 1/√(σ²+ε))
-    for ng in 0..n * groups {
-        let block = &input.data()[ng * m..(ng + 1) * m];
-        let mean = block.iter().map(|&v| v as f64).sum::<f64>() / m as f64;
-        let var = block.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / m as f64;
-        let rstd = 1.0 / (var + eps as f64).sqrt();
-        stats.push((mean as f32, rstd as f32));
-        for (j, (&xv, o)) in block.iter().zip(&mut out[ng * m..(ng + 1) * m]).enumerate() {
-            let ch = (ng % groups) * cg + j / hw;
-            *o = gv[ch] * (xv - mean as f32) * rstd as f32 + bv[ch];
-        }
-    }
+    let stats =
+        group_norm_forward(input, tape.value(gamma).data(), tape.value(beta).data(), groups, eps, &mut out);
     let out = Tensor::from_vec(&s, out)?;
     Ok(tape.record(&[x, gamma, beta], out, move |v, g, sink| {
         let (input, gv) = (v.get(x).data(), v.get(gamma).data());
