@@ -1,14 +1,21 @@
 //! Geometry shared by the simulation and the renderer: vectors, quaternions, rigid
-//! transforms, boxes and triangle meshes. SI units (metres), right-handed, z up in world.
+//! transforms, boxes, triangle meshes, primitive meshes and convex hulls. SI units
+//! (metres), right-handed, z up in world.
 
 mod aabb;
+mod hull;
 mod mesh;
+mod primitives;
 mod quat;
+mod topology;
 mod transform;
 mod vec3;
 
 pub use aabb::Aabb;
+pub use hull::convex_hull;
 pub use mesh::TriMesh;
+pub use primitives::{capsule, cuboid, cylinder, ellipsoid, icosphere, uv_sphere};
 pub use quat::Quat;
+pub use topology::{euler_characteristic, is_closed_manifold};
 pub use transform::Transform;
 pub use vec3::Vec3;
