@@ -357,9 +357,7 @@ mod tests {
     fn bad_parameters_are_errors() {
         assert!(Intrinsics::from_hfov(640, 480, 180.0).is_err());
         assert!(Intrinsics::from_hfov(0, 480, 45.0).is_err());
-        let mut rig = StereoRig::default();
-        rig.baseline_m = 0.0;
-        assert!(rig.validate().is_err());
+        assert!(StereoRig { baseline_m: 0.0, ..StereoRig::default() }.validate().is_err());
         let mut rig = StereoRig::default();
         rig.projector.dot_density = -1.0;
         assert!(rig.validate().is_err());
