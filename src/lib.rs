@@ -12,6 +12,7 @@
 //! - [`geom`]: vectors, quaternions, transforms, meshes.
 //! - [`io`]: atomic writes, PNG files.
 //! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
+//! - [`stereo`]: cameras and the stereo rig, the BVH ray tracer, the IR renderer.
 //!
 //! Every fallible function returns [`Result`] with the one [`Error`] type.
 
@@ -24,6 +25,7 @@ pub mod io;
 pub mod nn;
 pub mod parallel;
 pub mod raster;
+pub mod stereo;
 pub mod tensor;
 
 pub use error::{Error, Result};
