@@ -92,6 +92,22 @@ pub fn load_mesh(path: impl AsRef<Path>) -> Result<MeshFile> {
     }
 }
 
+/// Reads three finite coordinates from `words`; the error message says what is wrong.
+pub(crate) fn parse_xyz<'a>(
+    words: &mut impl Iterator<Item = &'a str>,
+) -> std::result::Result<[f64; 3], String> {
+    let mut xyz = [0.0; 3];
+    for (k, slot) in xyz.iter_mut().enumerate() {
+        let word = words.next().ok_or_else(|| format!("vertex has {k} coordinates, needs 3"))?;
+        *slot = word
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("vertex coordinate {word:?} is not a finite number"))?;
+    }
+    Ok(xyz)
+}
+
 /// Fan-triangulates `corners` (vertex indices) into `out`.
 pub(crate) fn push_fan(corners: &[u32], out: &mut Vec<[u32; 3]>) {
     for i in 1..corners.len().saturating_sub(1) {

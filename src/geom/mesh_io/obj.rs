@@ -3,7 +3,7 @@
 //! Texture coordinates, normals, materials and smoothing groups are ignored; a trailing
 //! `\` continues a line.
 
-use super::{compact, push_fan, MeshFile, MeshPart};
+use super::{compact, parse_xyz, push_fan, MeshFile, MeshPart};
 use crate::geom::{TriMesh, Vec3};
 use crate::{Error, Result};
 use std::path::Path;
@@ -34,15 +34,7 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<MeshFile> {
         let at = |msg: String| Error::format_at(path, first_line, msg);
         match keyword {
             "v" => {
-                let mut xyz = [0.0; 3];
-                for (k, slot) in xyz.iter_mut().enumerate() {
-                    let word =
-                        words.next().ok_or_else(|| at(format!("vertex has {k} coordinates, needs 3")))?;
-                    *slot =
-                        word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                            at(format!("vertex coordinate {word:?} is not a finite number"))
-                        })?;
-                }
+                let xyz = parse_xyz(&mut words).map_err(at)?;
                 vertices.push(Vec3::from_array(xyz));
             }
             "f" => {

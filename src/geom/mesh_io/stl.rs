@@ -3,6 +3,7 @@
 //! Triangle corners with identical coordinates are welded into one vertex; the stored
 //! normals are ignored (the winding gives the orientation).
 
+use super::parse_xyz;
 use crate::geom::{TriMesh, Vec3};
 use crate::{Error, Result};
 use std::collections::HashMap;
@@ -100,15 +101,7 @@ fn parse_ascii(text: &str, path: &Path) -> Result<TriMesh> {
                 if !in_loop {
                     return Err(at("`vertex` outside `outer loop`".into()));
                 }
-                let mut p = [0.0; 3];
-                for (k, slot) in p.iter_mut().enumerate() {
-                    let word =
-                        words.next().ok_or_else(|| at(format!("vertex has {k} coordinates, needs 3")))?;
-                    *slot =
-                        word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                            at(format!("vertex coordinate {word:?} is not a finite number"))
-                        })?;
-                }
+                let p = parse_xyz(&mut words).map_err(at)?;
                 corners.push(p);
             }
             Some("endloop") => {
