@@ -5,6 +5,7 @@
 mod aabb;
 mod hull;
 mod mesh;
+pub mod mesh_io;
 mod primitives;
 mod quat;
 mod topology;
@@ -14,6 +15,7 @@ mod vec3;
 pub use aabb::Aabb;
 pub use hull::convex_hull;
 pub use mesh::TriMesh;
+pub use mesh_io::{load_mesh, MeshFile, MeshPart};
 pub use primitives::{capsule, cuboid, cylinder, ellipsoid, icosphere, uv_sphere};
 pub use quat::Quat;
 pub use topology::{euler_characteristic, is_closed_manifold};
