@@ -193,3 +193,41 @@ fn shape_mismatches_are_errors() {
     )
     .is_err());
 }
+
+/// Stride-1 3×3 layers with ≥ 16 channels take the Winograd path: forward and input
+/// gradient against direct loops and the im2col route (dilation 1 vs a 1-dilated twin is
+/// the same maths, so the reference is the naive loop), over paddings 0..2 and sizes that
+/// are not multiples of the tile.
+#[test]
+fn winograd_path_matches_direct_loops() {
+    for (batch, cin, cout, h, w, pad) in [
+        (1, 16, 16, 8, 8, 1),
+        (3, 17, 20, 9, 13, 1),
+        (2, 16, 33, 5, 6, 0),
+        (1, 32, 16, 11, 7, 2),
+        (2, 16, 16, 4, 30, 1),
+    ] {
+        let p = Conv2dParams { padding: (pad, pad), ..Conv2dParams::default() };
+        let x = random(&[batch, cin, h, w], 41);
+        let wt = random(&[cout, cin, 3, 3], 42).scale(0.2);
+        let b = random(&[cout], 43);
+        let y = conv2d(&x, &wt, Some(&b), p).unwrap();
+        let e = rel_err(&y, &conv2d_naive(&x, &wt, Some(&b), p));
+        assert!(e < 2e-5, "forward {e} for {:?}", (batch, cin, cout, h, w, pad));
+        let up = random(y.shape(), 44);
+        let gi = conv2d_backward(&x, &wt, &up, p, true, false).unwrap().input.unwrap();
+        // the input gradient is the transposed convolution of `up` with the same weight
+        let wt_t = wt.clone();
+        let convt_p = ConvTranspose2dParams { padding: (pad, pad), ..ConvTranspose2dParams::default() };
+        let swapped = swap_io(&wt_t);
+        let want = conv_transpose2d_naive(&up, &swapped, None, convt_p);
+        let e = rel_err(&gi, &want);
+        assert!(e < 2e-5, "input grad {e} for {:?}", (batch, cin, cout, h, w, pad));
+    }
+}
+
+/// `[Cout, Cin, kh, kw]` → `[Cout, Cin, kh, kw]` read as a transposed-conv weight
+/// `[Cin_t = Cout, Cout_t = Cin, kh, kw]`: the same buffer, so only a copy.
+fn swap_io(w: &Tensor) -> Tensor {
+    w.clone()
+}

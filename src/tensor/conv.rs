@@ -4,6 +4,7 @@
 use super::batch::{for_sample_chunks, sum_partials};
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
+use super::winograd::{self, Problem};
 use super::workspace::Workspace;
 use super::Tensor;
 use crate::{Error, Result};
@@ -59,6 +60,11 @@ pub(crate) struct ConvShape {
 }
 
 impl ConvShape {
+    fn problem(&self) -> Problem {
+        let g = &self.geom;
+        Problem { batch: self.batch, cin: self.cin, cout: self.cout, h: g.h, w: g.w, padding: g.padding }
+    }
+
     fn is_pointwise(&self) -> bool {
         let g = &self.geom;
         g.kh == 1 && g.kw == 1 && g.stride == (1, 1) && g.padding == (0, 0)
@@ -153,6 +159,13 @@ pub fn conv2d_into(
     let g = s.geom;
     out.resize_to(&[s.batch, s.cout, g.ho, g.wo]);
     let bias = bias.map(Tensor::data);
+    if let Some(variant) = winograd::choose(&g, s.cin, s.cout) {
+        winograd::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, variant);
+        for o in out.data_mut().chunks_mut(s.cout * g.cols()) {
+            bias_relu(o, g.cols(), bias, fuse_relu);
+        }
+        return Ok(());
+    }
     let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
     let pointwise = s.is_pointwise();
     let scratch = if pointwise { 0 } else { g.rows() * g.cols() };
@@ -210,7 +223,18 @@ pub fn conv2d_backward(
     }
     let mut ws = Workspace::new();
     let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
-    let winograd_input = false;
+    let winograd_input = need_input_grad && winograd::choose(&g, s.cin, s.cout).is_some();
+    if let (true, Some(gi)) = (winograd_input, grad_input.as_mut()) {
+        let variant = winograd::choose(&g, s.cin, s.cout).expect("checked above");
+        winograd::conv3x3_backward_input(
+            grad_output.data(),
+            weight.data(),
+            s.problem(),
+            gi.data_mut(),
+            &mut ws,
+            variant,
+        );
+    }
     let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
     let pointwise = s.is_pointwise();
     let col_len = if pointwise { 0 } else { g.rows() * g.cols() };

@@ -12,6 +12,8 @@ mod im2col;
 mod pool;
 mod reduce;
 mod upsample;
+mod winograd;
+mod winograd_tiles;
 mod workspace;
 
 pub use channels::{concat_channels, concat_channels_into, split_channels};

@@ -6,6 +6,7 @@
 #[derive(Debug, Default)]
 pub struct Workspace {
     buffers: Vec<Vec<f32>>,
+    slots: Vec<Vec<f32>>,
 }
 
 impl Workspace {
@@ -27,8 +28,26 @@ impl Workspace {
         &mut self.buffers[..count]
     }
 
+    /// Takes the buffer of named `slot` out of the workspace, at least `len` long
+    /// (contents unspecified); give it back with [`Workspace::put`].
+    pub(crate) fn take(&mut self, slot: usize, len: usize) -> Vec<f32> {
+        if self.slots.len() <= slot {
+            self.slots.resize_with(slot + 1, Vec::new);
+        }
+        let mut b = std::mem::take(&mut self.slots[slot]);
+        if b.len() < len {
+            b.resize(len, 0.0);
+        }
+        b
+    }
+
+    /// Returns a buffer taken with [`Workspace::take`].
+    pub(crate) fn put(&mut self, slot: usize, buffer: Vec<f32>) {
+        self.slots[slot] = buffer;
+    }
+
     /// Total elements held (for tests and diagnostics).
     pub fn capacity(&self) -> usize {
-        self.buffers.iter().map(Vec::len).sum()
+        self.buffers.iter().chain(&self.slots).map(Vec::len).sum()
     }
 }

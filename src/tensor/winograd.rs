@@ -1,0 +1,286 @@
+//! Winograd convolution for stride-1, dilation-1 3×3 layers: forward, and the input
+//! gradient (itself a stride-1 3×3 convolution with the flipped, transposed kernel).
+//!
+//! Steps: kernels to `U[xi][c][k]`; input to channels-innermost (NHWC, channels padded
+//! to `LANES`); per block of tile rows, input tiles to `V[xi][tile][c]`, then α² GEMMs
+//! `M[xi] = V[xi] · U[xi]`, then output tiles into an NHWC buffer; finally back to NCHW.
+//! Blocks are spread over the pool, each with its own scratch and sequential GEMMs.
+
+use rayon::prelude::*;
+
+use super::gemm::{gemm, Parallelism};
+use super::im2col::ColGeom;
+use super::winograd_tiles::{input_tile, kernel_tile, output_tile, Tiling, F2, F4, LANES};
+use super::workspace::Workspace;
+
+/// Which F(m×m, 3×3) to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WinogradVariant {
+    /// F(2×2, 3×3).
+    F2,
+    /// F(4×4, 3×3).
+    F4,
+}
+
+/// Tiles per block (one block: consecutive tile rows of one image).
+const BLOCK_TILES: usize = 64;
+/// Output rows per parallel unit of the final NHWC → NCHW copy.
+const BAND_ROWS: usize = 16;
+
+/// Whether a convolution with geometry `g` takes the Winograd path, and with which tiling.
+pub(crate) fn choose(g: &ColGeom, cin: usize, cout: usize) -> Option<WinogradVariant> {
+    let fits = (g.kh, g.kw) == (3, 3)
+        && g.stride == (1, 1)
+        && g.dilation == (1, 1)
+        && g.padding.0 <= 2
+        && g.padding.1 <= 2
+        && cin >= 16
+        && cout >= 16
+        && g.ho >= 4
+        && g.wo >= 4;
+    fits.then_some(if g.ho >= 8 && g.wo >= 8 { WinogradVariant::F4 } else { WinogradVariant::F2 })
+}
+
+/// Problem sizes of one Winograd call.
+#[derive(Clone, Copy)]
+pub(crate) struct Problem {
+    pub batch: usize,
+    pub cin: usize,
+    pub cout: usize,
+    pub h: usize,
+    pub w: usize,
+    pub padding: (usize, usize),
+}
+
+/// Forward: `x` `[N, Cin, H, W]`, `weight` `[Cout, Cin, 3, 3]` into `out`
+/// `[N, Cout, H + 2p − 2, W + 2p − 2]` (no bias).
+pub(crate) fn conv3x3(
+    x: &[f32],
+    weight: &[f32],
+    p: Problem,
+    out: &mut [f32],
+    ws: &mut Workspace,
+    v: WinogradVariant,
+) {
+    match v {
+        WinogradVariant::F2 => run::<2, 4, F2>(x, weight, false, p, out, ws),
+        WinogradVariant::F4 => run::<4, 6, F4>(x, weight, false, p, out, ws),
+    }
+}
+
+/// Input gradient of a forward [`conv3x3`] with sizes `p`: `grad_out` `[N, Cout, Ho, Wo]`
+/// into `grad_in` `[N, Cin, H, W]`.
+pub(crate) fn conv3x3_backward_input(
+    grad_out: &[f32],
+    weight: &[f32],
+    p: Problem,
+    grad_in: &mut [f32],
+    ws: &mut Workspace,
+    v: WinogradVariant,
+) {
+    let (ho, wo) = (p.h + 2 * p.padding.0 - 2, p.w + 2 * p.padding.1 - 2);
+    let q = Problem {
+        batch: p.batch,
+        cin: p.cout,
+        cout: p.cin,
+        h: ho,
+        w: wo,
+        padding: (2 - p.padding.0, 2 - p.padding.1),
+    };
+    match v {
+        WinogradVariant::F2 => run::<2, 4, F2>(grad_out, weight, true, q, grad_in, ws),
+        WinogradVariant::F4 => run::<4, 6, F4>(grad_out, weight, true, q, grad_in, ws),
+    }
+}
+
+fn round_up(v: usize, to: usize) -> usize {
+    v.div_ceil(to) * to
+}
+
+/// Kernel transform into `u[xi][c][k]` (padded entries zero). With `flipped`, `weight` is
+/// the forward `[Cin=k, Cout=c, 3, 3]` kernel of which we want the adjoint: rotate by 180°
+/// and swap the channel roles.
+fn weight_transform<const M: usize, const A: usize, T: Tiling<M, A>>(
+    weight: &[f32],
+    flipped: bool,
+    p: &Problem,
+    cp: usize,
+    kp: usize,
+    u: &mut [f32],
+) {
+    u[..A * A * cp * kp].fill(0.0);
+    let mut tile = [[0.0f32; A]; A];
+    for k in 0..p.cout {
+        for c in 0..p.cin {
+            let mut g = [0.0f32; 9];
+            if flipped {
+                let src = &weight[(c * p.cout + k) * 9..][..9];
+                g.iter_mut().zip(src.iter().rev()).for_each(|(d, s)| *d = *s);
+            } else {
+                g.copy_from_slice(&weight[(k * p.cin + c) * 9..][..9]);
+            }
+            kernel_tile::<M, A, T>(&g, &mut tile);
+            for (xi, &val) in tile.iter().flatten().enumerate() {
+                u[(xi * cp + c) * kp + k] = val;
+            }
+        }
+    }
+}
+
+fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
+    x: &[f32],
+    weight: &[f32],
+    flipped: bool,
+    p: Problem,
+    out: &mut [f32],
+    ws: &mut Workspace,
+) {
+    let (cp, kp) = (round_up(p.cin, LANES), round_up(p.cout, LANES));
+    let (h, w) = (p.h, p.w);
+    let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
+    let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
+    let mut u = ws.take(0, A * A * cp * kp);
+    weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, &mut u);
+
+    // input to NHWC with padded channels
+    let mut xh = ws.take(1, p.batch * h * w * cp);
+    xh[..p.batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
+        let (n, y) = (r / h, r % h);
+        let plane = |c: usize| &x[((n * p.cin + c) * h + y) * w..][..w];
+        to_channels_innermost(plane, p.cin, w, cp, row);
+    });
+
+    // blocks of tile rows, their output regions in the NHWC buffer
+    let rows_per_block = BLOCK_TILES.div_ceil(tx).clamp(1, ty);
+    let blocks_per_image = ty.div_ceil(rows_per_block);
+    let blocks = p.batch * blocks_per_image;
+    let row_len = tx * M * kp;
+    let mut oh = ws.take(2, p.batch * ty * M * row_len);
+    let mut outs = Vec::with_capacity(blocks);
+    let mut rest = &mut oh[..p.batch * ty * M * row_len];
+    for b in 0..blocks {
+        let g = b % blocks_per_image;
+        let rows = ((g + 1) * rows_per_block).min(ty) - g * rows_per_block;
+        let (mine, tail) = rest.split_at_mut(rows * M * row_len);
+        outs.push(mine);
+        rest = tail;
+    }
+    let threads = rayon::current_num_threads().max(1);
+    let per_group = blocks.div_ceil(threads.min(blocks).max(1));
+    let groups = blocks.div_ceil(per_group);
+    let max_tiles = rows_per_block * tx;
+    let v_len = A * A * max_tiles * cp;
+    let scratch = v_len + A * A * max_tiles * kp;
+    let bufs = ws.buffers(groups, scratch);
+    let (u_ref, xh_ref) = (&u[..], &xh[..]);
+    outs.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
+        |(gi, (block_outs, buf))| {
+            let (vbuf, mbuf) = buf[..scratch].split_at_mut(v_len);
+            for (j, o) in block_outs.iter_mut().enumerate() {
+                let b = gi * per_group + j;
+                let (n, g) = (b / blocks_per_image, b % blocks_per_image);
+                let ty0 = g * rows_per_block;
+                let ty1 = (ty0 + rows_per_block).min(ty);
+                let tiles = (ty1 - ty0) * tx;
+                let image = &xh_ref[n * h * w * cp..][..h * w * cp];
+                for t in 0..tiles {
+                    let (tyy, txx) = (ty0 + t / tx, t % tx);
+                    let y0 = (tyy * M) as isize - p.padding.0 as isize;
+                    let x0 = (txx * M) as isize - p.padding.1 as isize;
+                    input_tile::<M, A, T>(image, h, w, cp, (y0, x0), vbuf, t, tiles);
+                }
+                for xi in 0..A * A {
+                    let vx = &vbuf[xi * tiles * cp..][..tiles * cp];
+                    let ux = &u_ref[xi * cp * kp..][..cp * kp];
+                    gemm(
+                        tiles,
+                        kp,
+                        cp,
+                        vx,
+                        false,
+                        ux,
+                        false,
+                        &mut mbuf[xi * tiles * kp..][..tiles * kp],
+                        false,
+                        Parallelism::Seq,
+                    );
+                }
+                for t in 0..tiles {
+                    let (row, txx) = (t / tx, t % tx);
+                    output_tile::<M, A, T>(mbuf, t, tiles, kp, &mut o[row * M * row_len..], row_len, txx * M);
+                }
+            }
+        },
+    );
+    drop(outs);
+
+    // NHWC (padded) back to NCHW, LANES planes × BAND_ROWS rows per unit
+    let oh_ref = &oh[..];
+    let plane = ho * wo;
+    out[..p.batch * p.cout * plane].par_chunks_mut(p.cout * plane).enumerate().for_each(|(n, sample)| {
+        sample.par_chunks_mut(LANES * plane).enumerate().for_each(|(kb, planes)| {
+            let bands = ho.div_ceil(BAND_ROWS);
+            let mut by_band: Vec<Vec<&mut [f32]>> = (0..bands).map(|_| Vec::with_capacity(LANES)).collect();
+            for pl in planes.chunks_mut(plane) {
+                for (bi, band) in pl.chunks_mut(BAND_ROWS * wo).enumerate() {
+                    by_band[bi].push(band);
+                }
+            }
+            by_band.into_par_iter().enumerate().for_each(|(bi, mut dst)| {
+                let rows = dst[0].len() / wo;
+                for r in 0..rows {
+                    let y = bi * BAND_ROWS + r;
+                    let src = &oh_ref[(n * ty * M + y) * row_len..][..wo * kp];
+                    to_planes(src, kp, kb * LANES, wo, r * wo, &mut dst);
+                }
+            });
+        });
+    });
+    ws.put(0, u);
+    ws.put(1, xh);
+    ws.put(2, oh);
+}
+
+/// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost
+/// into `row` (`w × cp`, channels `cin..cp` zero), through 16×16 register tiles.
+fn to_channels_innermost<'a>(
+    plane: impl Fn(usize) -> &'a [f32],
+    cin: usize,
+    w: usize,
+    cp: usize,
+    row: &mut [f32],
+) {
+    for cb in (0..cp).step_by(LANES) {
+        let cn = LANES.min(cin.saturating_sub(cb));
+        for xb in (0..w).step_by(LANES) {
+            let xn = LANES.min(w - xb);
+            let mut t = [[0.0f32; LANES]; LANES];
+            for c in 0..cn {
+                for (tx, &v) in t.iter_mut().zip(&plane(cb + c)[xb..xb + xn]) {
+                    tx[c] = v;
+                }
+            }
+            for (xx, tx) in t.iter().enumerate().take(xn) {
+                row[(xb + xx) * cp + cb..][..LANES].copy_from_slice(tx);
+            }
+        }
+    }
+}
+
+/// Copies lanes `k0..k0 + dst.len()` of a channels-innermost row `src` (`wo × kp`) into
+/// the planes `dst[e][at..at + wo]`, through 16×16 register tiles.
+fn to_planes(src: &[f32], kp: usize, k0: usize, wo: usize, at: usize, dst: &mut [&mut [f32]]) {
+    for xb in (0..wo).step_by(LANES) {
+        let xn = LANES.min(wo - xb);
+        let mut t = [[0.0f32; LANES]; LANES];
+        for xx in 0..xn {
+            let px = &src[(xb + xx) * kp + k0..][..LANES];
+            for (e, &v) in px.iter().enumerate() {
+                t[e][xx] = v;
+            }
+        }
+        for (d, te) in dst.iter_mut().zip(&t) {
+            d[at + xb..at + xb + xn].copy_from_slice(&te[..xn]);
+        }
+    }
+}
