@@ -5,7 +5,7 @@ use super::batch::{for_sample_chunks, sum_partials};
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
 use super::winograd::{self, Problem};
-use super::workspace::Workspace;
+use super::workspace::{with_thread_workspace, Workspace};
 use super::Tensor;
 use crate::{Error, Result};
 
@@ -139,7 +139,7 @@ pub(crate) fn bias_relu(out: &mut [f32], plane: usize, bias: Option<&[f32]>, rel
 /// optional `bias` `[Cout]`: `[N, Cout, Ho, Wo]` with `Ho = (H + 2p − d(kh − 1) − 1)/s + 1`.
 pub fn conv2d(input: &Tensor, weight: &Tensor, bias: Option<&Tensor>, p: Conv2dParams) -> Result<Tensor> {
     let mut out = Tensor::zeros(&[0]);
-    conv2d_into(input, weight, bias, p, &mut out, &mut Workspace::new(), false)?;
+    with_thread_workspace(|ws| conv2d_into(input, weight, bias, p, &mut out, ws, false))?;
     Ok(out)
 }
 
@@ -208,6 +208,17 @@ pub fn conv2d_backward(
     need_input_grad: bool,
     need_bias_grad: bool,
 ) -> Result<Conv2dGrads> {
+    with_thread_workspace(|ws| backward_with(input, weight, grad_output, p, (need_input_grad, need_bias_grad), ws))
+}
+
+fn backward_with(
+    input: &Tensor,
+    weight: &Tensor,
+    grad_output: &Tensor,
+    p: Conv2dParams,
+    (need_input_grad, need_bias_grad): (bool, bool),
+    ws: &mut Workspace,
+) -> Result<Conv2dGrads> {
     let s = conv_shape("conv2d_backward", input, weight, p)?;
     let g = s.geom;
     let expected = [s.batch, s.cout, g.ho, g.wo];
@@ -221,7 +232,6 @@ pub fn conv2d_backward(
             ),
         ));
     }
-    let mut ws = Workspace::new();
     let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
     let winograd_input = need_input_grad && winograd::choose(&g, s.cin, s.cout).is_some();
     if let (true, Some(gi)) = (winograd_input, grad_input.as_mut()) {
@@ -231,7 +241,7 @@ pub fn conv2d_backward(
             weight.data(),
             s.problem(),
             gi.data_mut(),
-            &mut ws,
+            ws,
             variant,
         );
     }
@@ -242,7 +252,7 @@ pub fn conv2d_backward(
     let scratch = dw_len + 2 * col_len;
     let (x, wt, go) = (input.data(), weight.data(), grad_output.data());
     let gi_slice = if winograd_input { None } else { grad_input.as_mut().map(Tensor::data_mut) };
-    let chunks = for_sample_chunks(s.batch, gi_slice, in_per, &mut ws, scratch, |samples, gi, buf, par| {
+    let chunks = for_sample_chunks(s.batch, gi_slice, in_per, ws, scratch, |samples, gi, buf, par| {
         let (dw, rest) = buf.split_at_mut(dw_len);
         let (col, colg) = rest.split_at_mut(col_len);
         let mut gi = gi.map(|gi| gi.chunks_mut(in_per));
@@ -255,7 +265,8 @@ pub fn conv2d_backward(
                 im2col(&g, image, col, par == Parallelism::Rayon);
                 col
             };
-            gemm(s.cout, g.rows(), g.cols(), gout, false, col, true, dw, i > 0, par);
+            // dWᵀ = col · goutᵀ: faer runs this orientation about twice as fast
+            gemm(g.rows(), s.cout, g.cols(), col, false, gout, true, dw, i > 0, par);
             let Some(gi_n) = gi.as_mut().and_then(Iterator::next) else { continue };
             if pointwise {
                 gemm(s.cin, g.cols(), s.cout, wt, true, gout, false, gi_n, false, par);
@@ -268,8 +279,19 @@ pub fn conv2d_backward(
     });
     let mut grad_weight = Tensor::zeros(weight.shape());
     if s.batch > 0 {
-        sum_partials(&mut ws, chunks, scratch, dw_len, grad_weight.data_mut());
+        let mut dwt = vec![0.0f32; dw_len];
+        sum_partials(ws, chunks, scratch, dw_len, &mut dwt);
+        transpose_into(&dwt, g.rows(), s.cout, grad_weight.data_mut());
     }
     let bias = need_bias_grad.then(|| bias_grad(go, s.batch, s.cout, g.cols()));
     Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias })
+}
+
+/// `dst` (`cols × rows`) = transpose of `src` (`rows × cols`), both row-major.
+pub(crate) fn transpose_into(src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
+    for (r, row) in src.chunks_exact(cols).enumerate().take(rows) {
+        for (c, &v) in row.iter().enumerate() {
+            dst[c * rows + r] = v;
+        }
+    }
 }

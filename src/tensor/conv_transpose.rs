@@ -3,10 +3,10 @@
 //! matrix, then col2im into the output; its input gradient is a plain convolution.
 
 use super::batch::{for_sample_chunks, sum_partials};
-use super::conv::{bias_grad, bias_relu, check_bias, Conv2dGrads};
+use super::conv::{bias_grad, bias_relu, check_bias, transpose_into, Conv2dGrads};
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
-use super::workspace::Workspace;
+use super::workspace::{with_thread_workspace, Workspace};
 use super::Tensor;
 use crate::{Error, Result};
 
@@ -105,7 +105,7 @@ pub fn conv_transpose2d(
     p: ConvTranspose2dParams,
 ) -> Result<Tensor> {
     let mut out = Tensor::zeros(&[0]);
-    conv_transpose2d_into(input, weight, bias, p, &mut out, &mut Workspace::new(), false)?;
+    with_thread_workspace(|ws| conv_transpose2d_into(input, weight, bias, p, &mut out, ws, false))?;
     Ok(out)
 }
 
@@ -166,6 +166,17 @@ pub fn conv_transpose2d_backward(
     need_input_grad: bool,
     need_bias_grad: bool,
 ) -> Result<Conv2dGrads> {
+    with_thread_workspace(|ws| backward_with(input, weight, grad_output, p, (need_input_grad, need_bias_grad), ws))
+}
+
+fn backward_with(
+    input: &Tensor,
+    weight: &Tensor,
+    grad_output: &Tensor,
+    p: ConvTranspose2dParams,
+    (need_input_grad, need_bias_grad): (bool, bool),
+    ws: &mut Workspace,
+) -> Result<Conv2dGrads> {
     const OP: &str = "conv_transpose2d_backward";
     let s = tshape(OP, input, weight, p)?;
     let g = s.geom;
@@ -181,16 +192,15 @@ pub fn conv_transpose2d_backward(
     let dw_len = s.cin * g.rows();
     let scratch = dw_len + col_len;
     let (x, wt, go) = (input.data(), weight.data(), grad_output.data());
-    let mut ws = Workspace::new();
     let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
     let gi_slice = grad_input.as_mut().map(Tensor::data_mut);
-    let chunks = for_sample_chunks(s.batch, gi_slice, in_per, &mut ws, scratch, |samples, gi, buf, par| {
+    let chunks = for_sample_chunks(s.batch, gi_slice, in_per, ws, scratch, |samples, gi, buf, par| {
         let (dw, col) = buf.split_at_mut(dw_len);
         let mut gi = gi.map(|gi| gi.chunks_mut(in_per));
         for (i, n) in samples.enumerate() {
             im2col(&g, &go[n * out_per..(n + 1) * out_per], col, par == Parallelism::Rayon);
             let image = &x[n * in_per..(n + 1) * in_per];
-            gemm(s.cin, g.rows(), g.cols(), image, false, col, true, dw, i > 0, par);
+            gemm(g.rows(), s.cin, g.cols(), col, false, image, true, dw, i > 0, par);
             if let Some(gi_n) = gi.as_mut().and_then(Iterator::next) {
                 gemm(s.cin, g.cols(), g.rows(), wt, false, col, false, gi_n, false, par);
             }
@@ -198,7 +208,9 @@ pub fn conv_transpose2d_backward(
     });
     let mut grad_weight = Tensor::zeros(weight.shape());
     if s.batch > 0 {
-        sum_partials(&mut ws, chunks, scratch, dw_len, grad_weight.data_mut());
+        let mut dwt = vec![0.0f32; dw_len];
+        sum_partials(ws, chunks, scratch, dw_len, &mut dwt);
+        transpose_into(&dwt, g.rows(), s.cin, grad_weight.data_mut());
     }
     let bias = need_bias_grad.then(|| bias_grad(go, s.batch, s.cout, g.h * g.w));
     Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias })

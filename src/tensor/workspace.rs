@@ -51,3 +51,18 @@ impl Workspace {
         self.buffers.iter().chain(&self.slots).map(Vec::len).sum()
     }
 }
+
+thread_local! {
+    /// The workspace behind the allocating entry points (`conv2d`, the backwards), one per
+    /// calling thread, kept between calls so repeated shapes do not allocate.
+    static THREAD_WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::new());
+}
+
+/// Runs `f` with this thread's cached workspace (a fresh one if it is already in use,
+/// e.g. by a nested call from a rayon task on the same thread).
+pub(crate) fn with_thread_workspace<R>(f: impl FnOnce(&mut Workspace) -> R) -> R {
+    THREAD_WORKSPACE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut ws) => f(&mut ws),
+        Err(_) => f(&mut Workspace::new()),
+    })
+}
