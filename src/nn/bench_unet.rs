@@ -198,8 +198,21 @@ impl Unet {
         targets: &Tensor,
         weights: ops::DualLossWeights,
     ) -> Result<f32> {
+        self.train_step_with(store, opt, input, targets, weights, &mut Workspace::new())
+    }
+
+    /// [`Unet::train_step`] with convolution scratch `ws` kept across steps.
+    pub fn train_step_with(
+        &self,
+        store: &mut ParamStore,
+        opt: &mut dyn Optimizer,
+        input: &Tensor,
+        targets: &Tensor,
+        weights: ops::DualLossWeights,
+        ws: &mut Workspace,
+    ) -> Result<f32> {
         let (loss, grads) = {
-            let mut tape = Tape::new(store);
+            let mut tape = Tape::with_workspace(store, ws);
             let x = tape.input_ref(input);
             let logits = self.forward(&mut tape, x)?;
             let loss = ops::dual_objective(&mut tape, logits, targets, weights, None)?;

@@ -74,7 +74,7 @@ impl GradSink<'_> {
     }
 }
 
-type BackwardFn<'a> = Box<dyn FnOnce(&Values<'_, 'a>, &Tensor, &mut GradSink<'_>) -> Result<()> + 'a>;
+type BackwardFn<'a> = Box<dyn FnOnce(&Values<'_, 'a>, Tensor, &mut GradSink<'_>) -> Result<()> + 'a>;
 
 struct Recorded<'a> {
     output: usize,
@@ -103,7 +103,13 @@ pub struct Tape<'a> {
     param_of: Vec<Option<ParamId>>,
     var_of_param: Vec<Option<Var>>,
     ops: Vec<Recorded<'a>>,
-    workspace: Workspace,
+    workspace: Scratch<'a>,
+}
+
+/// The tape's convolution scratch: its own, or one the caller keeps across steps.
+enum Scratch<'a> {
+    Owned(Workspace),
+    Borrowed(&'a mut Workspace),
 }
 
 impl<'a> Tape<'a> {
@@ -117,19 +123,31 @@ impl<'a> Tape<'a> {
             param_of: Vec::new(),
             var_of_param: vec![None; store.len()],
             ops: Vec::new(),
-            workspace: Workspace::new(),
+            workspace: Scratch::Owned(Workspace::new()),
         }
+    }
+
+    /// An empty tape whose convolutions use the caller's scratch `ws`, so that a training
+    /// loop does not re-allocate (and page-fault) the im2col buffers at every step.
+    pub fn with_workspace(store: &'a ParamStore, ws: &'a mut Workspace) -> Self {
+        Tape { workspace: Scratch::Borrowed(ws), ..Tape::new(store) }
     }
 
     /// Takes the tape's convolution scratch (give it back with [`Tape::put_workspace`]),
     /// so that the forward kernels reuse one buffer across layers.
     pub fn take_workspace(&mut self) -> Workspace {
-        std::mem::take(&mut self.workspace)
+        match &mut self.workspace {
+            Scratch::Owned(ws) => std::mem::take(ws),
+            Scratch::Borrowed(ws) => std::mem::take(*ws),
+        }
     }
 
     /// Returns the scratch taken by [`Tape::take_workspace`].
     pub fn put_workspace(&mut self, ws: Workspace) {
-        self.workspace = ws;
+        match &mut self.workspace {
+            Scratch::Owned(slot) => *slot = ws,
+            Scratch::Borrowed(slot) => **slot = ws,
+        }
     }
 
     fn push(&mut self, value: Cow<'a, Tensor>, requires_grad: bool, param: Option<ParamId>) -> Var {
@@ -189,11 +207,11 @@ impl<'a> Tape<'a> {
     }
 
     /// Pushes the result of an op on `inputs`. `backward(values, grad_output, sink)` must
-    /// add each input's gradient into `sink`; it is recorded only if some input needs a
+    /// add each input's gradient into `sink` (it owns `grad_output` and may reuse it); it is recorded only if some input needs a
     /// gradient. This is how every op in [`super::ops`] is written.
     pub fn record<F>(&mut self, inputs: &[Var], output: Tensor, backward: F) -> Var
     where
-        F: FnOnce(&Values<'_, 'a>, &Tensor, &mut GradSink<'_>) -> Result<()> + 'a,
+        F: FnOnce(&Values<'_, 'a>, Tensor, &mut GradSink<'_>) -> Result<()> + 'a,
     {
         let requires_grad = inputs.iter().any(|v| self.requires_grad[v.0]);
         let var = self.push(Cow::Owned(output), requires_grad, None);
@@ -222,7 +240,7 @@ impl<'a> Tape<'a> {
                 continue; // not on a path to the loss
             };
             let mut sink = GradSink { grads: &mut grads, requires_grad: &requires_grad, shapes: &shapes };
-            (op.backward)(&Values { values: &values, output: op.output }, &grad_output, &mut sink)?;
+            (op.backward)(&Values { values: &values, output: op.output }, grad_output, &mut sink)?;
             // Every consumer of this node ran before it: its value is no longer needed.
             values[op.output] = Cow::Owned(Tensor::zeros(&[0]));
         }

@@ -28,10 +28,9 @@ pub fn relu_mask_in_place(grad: &mut [f32], y: &[f32]) {
 fn unary(tape: &mut Tape<'_>, a: Var, f: impl Fn(f32) -> f32, df_from_y: fn(f32, f32) -> f32) -> Result<Var> {
     let x = tape.value(a);
     let out = Tensor::from_vec(x.shape(), x.data().iter().map(|&v| f(v)).collect())?;
-    Ok(tape.record(&[a], out, move |v, g, sink| {
-        let y = v.output();
-        let data = g.data().iter().zip(y.data()).map(|(&g, &y)| df_from_y(g, y)).collect();
-        sink.add(a, Tensor::from_vec(g.shape(), data)?);
+    Ok(tape.record(&[a], out, move |v, mut g, sink| {
+        g.data_mut().iter_mut().zip(v.output().data()).for_each(|(g, &y)| *g = df_from_y(*g, y));
+        sink.add(a, g);
         Ok(())
     }))
 }

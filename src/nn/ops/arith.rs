@@ -26,7 +26,7 @@ pub fn add(tape: &mut Tape<'_>, a: Var, b: Var) -> Result<Var> {
         if sink.needs(a) {
             sink.add(a, g.clone());
         }
-        sink.add(b, g.clone());
+        sink.add(b, g);
         Ok(())
     }))
 }
@@ -37,10 +37,10 @@ pub fn mul(tape: &mut Tape<'_>, a: Var, b: Var) -> Result<Var> {
     let out = map2(tape.value(a), tape.value(b), |x, y| x * y);
     Ok(tape.record(&[a, b], out, move |v, g, sink| {
         if sink.needs(a) {
-            sink.add(a, map2(g, v.get(b), |g, y| g * y));
+            sink.add(a, map2(&g, v.get(b), |g, y| g * y));
         }
         if sink.needs(b) {
-            sink.add(b, map2(g, v.get(a), |g, x| g * x));
+            sink.add(b, map2(&g, v.get(a), |g, x| g * x));
         }
         Ok(())
     }))
@@ -50,8 +50,9 @@ pub fn mul(tape: &mut Tape<'_>, a: Var, b: Var) -> Result<Var> {
 pub fn scale(tape: &mut Tape<'_>, a: Var, s: f32) -> Result<Var> {
     let x = tape.value(a);
     let out = Tensor::from_vec(x.shape(), x.data().iter().map(|v| v * s).collect())?;
-    Ok(tape.record(&[a], out, move |_, g, sink| {
-        sink.add(a, Tensor::from_vec(g.shape(), g.data().iter().map(|v| v * s).collect())?);
+    Ok(tape.record(&[a], out, move |_, mut g, sink| {
+        g.data_mut().iter_mut().for_each(|v| *v *= s);
+        sink.add(a, g);
         Ok(())
     }))
 }

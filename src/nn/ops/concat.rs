@@ -12,7 +12,7 @@ pub fn concat_channels(tape: &mut Tape<'_>, parts: &[Var]) -> Result<Var> {
     let sizes: Vec<usize> = values.iter().map(|v| v.shape()[1]).collect();
     let parts = parts.to_vec();
     Ok(tape.record(&parts.clone(), out, move |_, g, sink| {
-        for (p, gp) in parts.iter().zip(tensor::split_channels(g, &sizes)?) {
+        for (p, gp) in parts.iter().zip(tensor::split_channels(&g, &sizes)?) {
             sink.add(*p, gp);
         }
         Ok(())

@@ -7,9 +7,8 @@ use crate::nn::tape::{GradSink, Tape, Values, Var};
 use crate::tensor::{self, Conv2dGrads, Conv2dParams, ConvTranspose2dParams, Tensor};
 use crate::Result;
 
-/// The upstream gradient, masked by `[y > 0]` when the ReLU was fused.
-fn pre_activation_grad(v: &Values<'_, '_>, g: &Tensor, relu: bool) -> Tensor {
-    let mut g = g.clone();
+/// The upstream gradient, masked in place by `[y > 0]` when the ReLU was fused.
+fn pre_activation_grad(v: &Values<'_, '_>, mut g: Tensor, relu: bool) -> Tensor {
     if relu {
         relu_mask_in_place(g.data_mut(), v.output().data());
     }

@@ -33,7 +33,7 @@ pub fn max_pool2d(tape: &mut Tape<'_>, x: Var, kernel: usize, stride: usize) -> 
     let pool = PoolIndices { indices: Rc::new(indices), input_shape };
     let saved = pool.clone();
     let y = tape.record(&[x], out, move |_, g, sink| {
-        sink.add(x, tensor::max_pool2d_backward(g, &saved.indices, &saved.input_shape)?);
+        sink.add(x, tensor::max_pool2d_backward(&g, &saved.indices, &saved.input_shape)?);
         Ok(())
     });
     Ok((y, pool))
