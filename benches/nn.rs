@@ -66,10 +66,10 @@ fn train_step(c: &mut Criterion) {
     let (input, targets) = random_batch(&[8, 2, 128, 128], 1);
     let weights = DualLossWeights::default();
     let mut ws = Workspace::new();
-    net.train_step_with(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap(); // optimizer state exists
+    net.train_step(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap(); // optimizer state exists
     let base = LIVE.load(Ordering::Relaxed);
     PEAK.store(base, Ordering::Relaxed);
-    net.train_step_with(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap();
+    net.train_step(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap();
     let peak = PEAK.load(Ordering::Relaxed);
     eprintln!(
         "bench_unet train step b8 128x128: peak heap {:.1} MiB above the {:.1} MiB held before it (params, Adam state, batch)",
@@ -80,7 +80,7 @@ fn train_step(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(8));
     group.bench_function("train_step_b8_128", |b| {
-        b.iter(|| net.train_step_with(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap())
+        b.iter(|| net.train_step(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap())
     });
     group.finish();
 }

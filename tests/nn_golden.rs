@@ -6,7 +6,7 @@ use pileseg::nn::bench_unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ops::{dual_objective, DualLossWeights};
 use pileseg::nn::optim::{Adam, AdamConfig, Optimizer};
 use pileseg::nn::{load_weights, read_weights, ParamStore, Tape};
-use pileseg::tensor::Tensor;
+use pileseg::tensor::{Tensor, Workspace};
 use std::collections::HashMap;
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden");
@@ -57,8 +57,9 @@ fn two_adam_steps_match_pytorch() {
     let (mut store, net, expected) = setup();
     let (input, targets) = (&expected["input"], &expected["targets"]);
     let mut adam = Adam::new(AdamConfig::adam(1e-3));
+    let mut ws = Workspace::new();
     for _ in 0..2 {
-        net.train_step(&mut store, &mut adam, input, targets, DualLossWeights::default()).unwrap();
+        net.train_step(&mut store, &mut adam, input, targets, DualLossWeights::default(), &mut ws).unwrap();
     }
     assert_eq!(adam.lr(), 1e-3);
     for (_, name, p) in store.iter() {

@@ -5,7 +5,7 @@ use pileseg::nn::bench_unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ops::{sigmoid_f32, DualLossWeights};
 use pileseg::nn::optim::{Adam, AdamConfig};
 use pileseg::nn::ParamStore;
-use pileseg::tensor::Tensor;
+use pileseg::tensor::{Tensor, Workspace};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -52,11 +52,12 @@ fn small_unet_overfits_rectangles() {
     let config = UnetConfig { in_channels: 2, out_channels: 2, widths: vec![8, 16] };
     let net = Unet::new(&mut store, config, 11).unwrap();
     let mut adam = Adam::new(AdamConfig::adam(1e-2));
+    let mut ws = Workspace::new();
     let weights = DualLossWeights::default();
-    let first = net.train_step(&mut store, &mut adam, &input, &targets, weights).unwrap();
+    let first = net.train_step(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap();
     let (mut last, mut tenfold_at) = (first, None);
     for step in 1..200 {
-        last = net.train_step(&mut store, &mut adam, &input, &targets, weights).unwrap();
+        last = net.train_step(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap();
         if last < first / 10.0 && tenfold_at.is_none() {
             tenfold_at = Some(step);
         }

@@ -189,20 +189,9 @@ impl Unet {
     }
 
     /// Forward, dual loss (channel 0 weighted `weights.contour`, the others
-    /// `weights.mask`), backward and one optimizer step. Returns the loss.
+    /// `weights.mask`), backward and one optimizer step; returns the loss. Keep `ws` (the
+    /// convolution scratch) across steps to avoid re-allocating it.
     pub fn train_step(
-        &self,
-        store: &mut ParamStore,
-        opt: &mut dyn Optimizer,
-        input: &Tensor,
-        targets: &Tensor,
-        weights: ops::DualLossWeights,
-    ) -> Result<f32> {
-        self.train_step_with(store, opt, input, targets, weights, &mut Workspace::new())
-    }
-
-    /// [`Unet::train_step`] with convolution scratch `ws` kept across steps.
-    pub fn train_step_with(
         &self,
         store: &mut ParamStore,
         opt: &mut dyn Optimizer,
