@@ -189,7 +189,8 @@ impl Unet {
     }
 
     /// Forward, dual loss (channel 0 weighted `weights.contour`, the others
-    /// `weights.mask`), backward and one optimizer step. Returns the loss.
+    /// `weights.mask`), backward and one optimizer step; returns the loss. Keep `ws` (the
+    /// convolution scratch) across steps to avoid re-allocating it.
     pub fn train_step(
         &self,
         store: &mut ParamStore,
@@ -197,9 +198,10 @@ impl Unet {
         input: &Tensor,
         targets: &Tensor,
         weights: ops::DualLossWeights,
+        ws: &mut Workspace,
     ) -> Result<f32> {
         let (loss, grads) = {
-            let mut tape = Tape::new(store);
+            let mut tape = Tape::with_workspace(store, ws);
             let x = tape.input_ref(input);
             let logits = self.forward(&mut tape, x)?;
             let loss = ops::dual_objective(&mut tape, logits, targets, weights, None)?;
