@@ -212,7 +212,7 @@ impl Default for StereoRig {
 impl StereoRig {
     /// A rig whose left camera sits at `left_position` looking straight down, the projector
     /// midway along the baseline with the default pattern (55° wide, 1280×960 pattern
-    /// pixels, 0.04 dots per pattern pixel of radius 1.0, seed 0).
+    /// pixels, 0.025 dots per pattern pixel of radius 1.6, power 1, seed 0).
     pub fn looking_down_at(intrinsics: Intrinsics, baseline_m: f64, left_position: Vec3) -> StereoRig {
         StereoRig {
             intrinsics,
@@ -223,10 +223,10 @@ impl StereoRig {
                 hfov_deg: 55.0,
                 pattern_width: 1280,
                 pattern_height: 960,
-                dot_density: 0.04,
-                dot_radius_px: 1.0,
+                dot_density: 0.025,
+                dot_radius_px: 1.6,
                 seed: 0,
-                power: 0.6,
+                power: 1.0,
             },
         }
     }

@@ -126,6 +126,11 @@ impl Bvh {
         self.triangles.len()
     }
 
+    /// World bounds of all triangles `(min, max)`, or `None` for an empty hierarchy.
+    pub fn bounds(&self) -> Option<(Vec3f, Vec3f)> {
+        self.nodes.first().map(|n| (Vec3f(n.min), Vec3f(n.max)))
+    }
+
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
         self.nodes.len()

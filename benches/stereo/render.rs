@@ -1,0 +1,31 @@
+//! `bvh/build_scene30`, `render/primary_640x480`, `render/stereo_pair_640x480` on the scene
+//! of `bench-scenes.md` (seed 7). Throughput: triangles for the build, primary rays for
+//! the primary pass, pixels of both images for the stereo pair.
+
+use criterion::{black_box, Criterion, Throughput};
+use pileseg::stereo::bench_scene::{bench_camera, bench_rig, bench_scene30};
+use pileseg::stereo::render::cast_primary;
+use pileseg::stereo::{RenderSettings, Renderer};
+
+/// Registers the three render benchmarks.
+pub fn benches(c: &mut Criterion) {
+    let scene = bench_scene30(7).expect("bench scene");
+    let (width, height) = (640, 480);
+    let mut group = c.benchmark_group("bvh");
+    group.throughput(Throughput::Elements(scene.triangle_count() as u64));
+    group.bench_function("build_scene30", |b| b.iter(|| black_box(scene.build_bvh().expect("bvh"))));
+    group.finish();
+
+    let bvh = scene.build_bvh().expect("bvh");
+    let camera = bench_camera(width, height);
+    let mut group = c.benchmark_group("render");
+    group.throughput(Throughput::Elements((width * height) as u64));
+    group.bench_function("primary_640x480", |b| b.iter(|| black_box(cast_primary(&bvh, &camera))));
+
+    let rig = bench_rig(width, height);
+    let settings = RenderSettings::default();
+    let renderer = Renderer::new(&scene, &rig, &settings).expect("renderer");
+    group.throughput(Throughput::Elements((2 * width * height) as u64));
+    group.bench_function("stereo_pair_640x480", |b| b.iter(|| black_box(renderer.render_stereo())));
+    group.finish();
+}
