@@ -2,7 +2,7 @@
 //! on random meshes and random rays, plus the scene's instancing.
 
 use pileseg::geom::{convex_hull, icosphere, Quat, Transform, Vec3};
-use pileseg::stereo::bvh::{Bvh, Ray, Vec3f};
+use pileseg::stereo::bvh::{Bvh, Ray, RayPacket, Vec3f, LANES};
 use pileseg::stereo::Scene;
 use proptest::prelude::*;
 use rand::rngs::StdRng;
@@ -145,5 +145,36 @@ fn axis_aligned_rays_inside_slabs_are_not_lost() {
         let r = Ray { origin: Vec3f(o), direction: Vec3f(d), t_max: f32::INFINITY };
         assert_eq!(bvh.intersect(&r).is_some(), expect, "{r:?}");
         assert_eq!(bvh.occluded(&r), expect);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    #[test]
+    fn packets_equal_single_rays(seed in 0u64..1_000_000, coherent in any::<bool>(), lanes in 1usize..=LANES) {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let (tris, ids) = soup(&mut rng, 1500);
+        let bvh = Bvh::build(&tris, &ids);
+        for _ in 0..20 {
+            let mut packet = RayPacket::default();
+            let base = random_ray(&mut rng);
+            for lane in 0..lanes {
+                let ray = if coherent {
+                    // A bundle from one origin, or shadow-like rays converging on a point.
+                    let jitter = Vec3f::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5) * 0.05;
+                    Ray { direction: (base.direction + jitter).normalized(), ..base }
+                } else {
+                    random_ray(&mut rng)
+                };
+                packet.set(lane, &ray);
+            }
+            let hits = bvh.intersect_packet(&packet);
+            let blocked = bvh.occluded_packet(&packet);
+            for lane in 0..LANES {
+                let single = if lane < lanes { bvh.intersect(&packet.ray(lane)) } else { None };
+                prop_assert_eq!(hits[lane].map(|h| h.t), single.map(|h| h.t));
+                prop_assert_eq!(blocked[lane], lane < lanes && bvh.occluded(&packet.ray(lane)));
+            }
+        }
     }
 }

@@ -8,7 +8,7 @@ use super::ray::{Hit, Ray, Vec3f};
 use super::triangle::{intersect, RayPre};
 
 /// Widening of the slab exit distance that covers `f32` rounding (pbrt's `1 + 2γ₃`).
-const SLAB_WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON * 0.5 / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(crate) const SLAB_WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON * 0.5 / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 /// Whether the ray enters the node's box before `t_max`.
 #[inline(always)]

@@ -15,9 +15,9 @@ pub(crate) struct RayPre {
     /// Whether each direction component is negative (visit order of children).
     pub dir_neg: [bool; 3],
     /// The axis of the largest direction component, and the two others (winding kept).
-    k: [usize; 3],
+    pub k: [usize; 3],
     /// Shear constants.
-    s: [f32; 3],
+    pub s: [f32; 3],
 }
 
 impl RayPre {

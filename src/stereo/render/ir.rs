@@ -4,11 +4,11 @@
 //! exact depth and labels.
 
 use super::pattern::DotPattern;
-use super::primary::{depth_of, pixel_ray};
+use super::primary::{block_rays, depth_of};
 use super::sensor::read_pixel;
 use super::settings::RenderSettings;
-use super::tiles::render_pixels;
-use crate::stereo::bvh::{Bvh, Hit, Ray, Vec3f};
+use super::tiles::render_blocks;
+use crate::stereo::bvh::{Bvh, Hit, Ray, RayPacket, Vec3f, LANES};
 use crate::stereo::camera::{Camera, StereoRig};
 use crate::stereo::scene::Scene;
 use crate::{Raster, Result};
@@ -97,34 +97,38 @@ impl Renderer {
         let strata_x = (spp as f64).sqrt().ceil() as usize;
         let strata_y = spp.div_ceil(strata_x);
         let seed = mix(s.seed, camera_tag);
-        let pixels = render_pixels(
+        let pixels = render_blocks(
             k.width,
             k.height,
             |band| StdRng::seed_from_u64(mix(seed, band as u64)),
-            |x, y, rng| {
-                let (u, v) = (x as f64, y as f64);
-                let mut truth = (f32::INFINITY, 0u16);
-                let mut radiance = 0.0f32;
-                if spp == 1 {
-                    let (ray, cos) = pixel_ray(camera, u, v);
-                    let hit = self.bvh.intersect(&ray);
-                    truth = (depth_of(hit.as_ref(), cos), self.label(hit.as_ref()));
-                    radiance = self.shade(&ray, hit.as_ref());
-                } else {
-                    if with_truth {
-                        let (ray, cos) = pixel_ray(camera, u, v);
-                        let hit = self.bvh.intersect(&ray);
-                        truth = (depth_of(hit.as_ref(), cos), self.label(hit.as_ref()));
+            |x0, y0, rng| {
+                let mut radiance = [0.0f32; LANES];
+                let mut truth = [(f32::INFINITY, 0u16); LANES];
+                if spp == 1 || with_truth {
+                    let (packet, cos) = block_rays(camera, x0, y0, |_| (0.0, 0.0));
+                    let hits = self.bvh.intersect_packet(&packet);
+                    truth = std::array::from_fn(|i| {
+                        (depth_of(hits[i].as_ref(), cos[i]), self.label(hits[i].as_ref()))
+                    });
+                    if spp == 1 {
+                        radiance = self.shade(&packet, &hits);
                     }
-                    for i in 0..spp {
-                        let du = ((i % strata_x) as f64 + rng.random::<f64>()) / strata_x as f64 - 0.5;
-                        let dv = ((i / strata_x) as f64 + rng.random::<f64>()) / strata_y as f64 - 0.5;
-                        let (ray, _) = pixel_ray(camera, u + du, v + dv);
-                        radiance += self.shade(&ray, self.bvh.intersect(&ray).as_ref());
-                    }
-                    radiance /= spp as f32;
                 }
-                (read_pixel(radiance, s, rng), truth.0, truth.1)
+                if spp > 1 {
+                    for sample in 0..spp {
+                        let (cell_x, cell_y) = ((sample % strata_x) as f64, (sample / strata_x) as f64);
+                        let (packet, _) = block_rays(camera, x0, y0, |_| {
+                            let du = (cell_x + rng.random::<f64>()) / strata_x as f64 - 0.5;
+                            let dv = (cell_y + rng.random::<f64>()) / strata_y as f64 - 0.5;
+                            (du, dv)
+                        });
+                        let shaded = self.shade(&packet, &self.bvh.intersect_packet(&packet));
+                        for (r, v) in radiance.iter_mut().zip(shaded) {
+                            *r += v / spp as f32;
+                        }
+                    }
+                }
+                std::array::from_fn(|i| (read_pixel(radiance[i], s, rng), truth[i].0, truth[i].1))
             },
         );
         let image = pixels.map(|p| p.0);
@@ -137,45 +141,55 @@ impl Renderer {
         hit.map_or(0, |h| self.labels[h.instance as usize])
     }
 
-    /// Radiance along `ray` given its closest hit: albedo × (ambient + projector
+    /// Radiance along each lane's ray given its closest hit: albedo × (ambient + projector
     /// irradiance), the projector term zero when the point faces away, lies outside the
-    /// pattern, falls between dots, or is shadowed.
-    #[inline]
-    fn shade(&self, ray: &Ray, hit: Option<&Hit>) -> f32 {
-        let Some(hit) = hit else { return 0.0 };
-        let albedo = self.albedo[hit.instance as usize];
-        let p = ray.at(hit.t);
-        let irradiance =
-            self.settings.ambient + self.projector_irradiance(p, self.bvh.normal(hit, ray.direction));
-        albedo * irradiance
+    /// pattern, falls between dots, or is shadowed (one shadow-ray packet per block).
+    fn shade(&self, packet: &RayPacket, hits: &[Option<Hit>; LANES]) -> [f32; LANES] {
+        let mut radiance = [0.0f32; LANES];
+        let mut lit = [0.0f32; LANES];
+        let mut shadow_rays = RayPacket::default();
+        for (i, hit) in hits.iter().enumerate() {
+            let Some(hit) = hit else { continue };
+            let ray = packet.ray(i);
+            let albedo = self.albedo[hit.instance as usize];
+            radiance[i] = albedo * self.settings.ambient;
+            if let Some((irradiance, shadow)) =
+                self.projector_light(ray.at(hit.t), self.bvh.normal(hit, ray.direction))
+            {
+                lit[i] = albedo * irradiance;
+                shadow_rays.set(i, &shadow);
+            }
+        }
+        let blocked =
+            if self.settings.shadows { self.bvh.occluded_packet(&shadow_rays) } else { [false; LANES] };
+        for i in 0..LANES {
+            if !blocked[i] {
+                radiance[i] += lit[i];
+            }
+        }
+        radiance
     }
 
-    /// Irradiance from the projector at surface point `p` with normal `n` facing the
-    /// viewer.
+    /// The projector's irradiance at surface point `p` with normal `n` (facing the viewer)
+    /// if nothing were in the way, and the shadow ray that decides whether something is;
+    /// `None` when the point faces away, lies outside the pattern or between dots.
     #[inline]
-    pub(crate) fn projector_irradiance(&self, p: Vec3f, n: Vec3f) -> f32 {
+    fn projector_light(&self, p: Vec3f, n: Vec3f) -> Option<(f32, Ray)> {
         let origin = Vec3f::from_f64(self.projector.pose.translation);
         let to_projector = origin - p;
         let dist2 = to_projector.dot(to_projector);
-        let dist = dist2.sqrt();
-        let cos = n.dot(to_projector) / dist;
+        let cos = n.dot(to_projector) / dist2.sqrt();
         if cos <= 0.0 {
-            return 0.0;
+            return None;
         }
-        let Some((pu, pv)) = self.projector.project(p.to_f64()) else { return 0.0 };
+        let (pu, pv) = self.projector.project(p.to_f64())?;
         let dots = self.pattern.sample(pu as f32, pv as f32);
         if dots <= 0.0 {
-            return 0.0;
+            return None;
         }
-        if self.settings.shadows {
-            let start = p + n * SHADOW_OFFSET_M;
-            let to = origin - start;
-            let shadow = Ray { origin: start, direction: to, t_max: 1.0 - 1e-4 };
-            if self.bvh.occluded(&shadow) {
-                return 0.0;
-            }
-        }
-        self.rig.projector.power as f32 * dots * cos / dist2
+        let start = p + n * SHADOW_OFFSET_M;
+        let shadow = Ray { origin: start, direction: origin - start, t_max: 1.0 - 1e-4 };
+        Some((self.rig.projector.power as f32 * dots * cos / dist2, shadow))
     }
 }
 

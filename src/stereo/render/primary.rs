@@ -1,9 +1,9 @@
 //! Primary rays only: closest hits per pixel centre, exact depth, label maps, and the
 //! unoccluded pixel count of one object alone.
 
-use super::tiles::render_pixels;
+use super::tiles::{render_blocks, render_pixels, BLOCK};
 use crate::geom::Vec3;
-use crate::stereo::bvh::{Bvh, Hit, Ray};
+use crate::stereo::bvh::{Bvh, Hit, Ray, RayPacket, LANES};
 use crate::stereo::camera::Camera;
 use crate::stereo::scene::Scene;
 use crate::{Error, Raster, Result};
@@ -18,6 +18,31 @@ pub(crate) fn pixel_ray(camera: &Camera, u: f64, v: f64) -> (Ray, f64) {
     (Ray::new(camera.pose.translation, d_world), 1.0 / len)
 }
 
+/// The packet of rays through pixel block `(x0, y0)` at pixel offsets `offset(lane)`
+/// from the centres (lanes outside the image inactive), and each lane's cosine to the
+/// optical axis.
+#[inline]
+pub(crate) fn block_rays(
+    camera: &Camera,
+    x0: usize,
+    y0: usize,
+    mut offset: impl FnMut(usize) -> (f64, f64),
+) -> (RayPacket, [f64; LANES]) {
+    let k = camera.intrinsics;
+    let mut packet = RayPacket::default();
+    let mut cos = [0.0; LANES];
+    for (lane, cos) in cos.iter_mut().enumerate() {
+        let (x, y) = (x0 + lane % BLOCK, y0 + lane / BLOCK);
+        if x < k.width && y < k.height {
+            let (du, dv) = offset(lane);
+            let (ray, c) = pixel_ray(camera, x as f64 + du, y as f64 + dv);
+            packet.set(lane, &ray);
+            *cos = c;
+        }
+    }
+    (packet, cos)
+}
+
 /// Depth (metres along the optical axis) of a hit at parameter `t` of a unit-direction
 /// ray whose cosine to the axis is `cos`; `+inf` for no hit.
 #[inline]
@@ -25,8 +50,19 @@ pub(crate) fn depth_of(hit: Option<&Hit>, cos: f64) -> f32 {
     hit.map_or(f32::INFINITY, |h| (f64::from(h.t) * cos) as f32)
 }
 
-/// The closest hit of every pixel-centre ray, in parallel over tiles.
+/// The closest hit of every pixel-centre ray, in parallel over tiles, as 4×4 packets.
 pub fn cast_primary(bvh: &Bvh, camera: &Camera) -> Raster<Option<Hit>> {
+    let k = camera.intrinsics;
+    render_blocks(
+        k.width,
+        k.height,
+        |_| (),
+        |x0, y0, _| bvh.intersect_packet(&block_rays(camera, x0, y0, |_| (0.0, 0.0)).0),
+    )
+}
+
+/// [`cast_primary`] one ray at a time (the same hits; kept to measure what packets gain).
+pub fn cast_primary_single_ray(bvh: &Bvh, camera: &Camera) -> Raster<Option<Hit>> {
     let k = camera.intrinsics;
     render_pixels(
         k.width,
@@ -41,14 +77,16 @@ pub fn cast_primary(bvh: &Bvh, camera: &Camera) -> Raster<Option<Hit>> {
 pub fn depth_and_labels(bvh: &Bvh, scene: &Scene, camera: &Camera) -> (Raster<f32>, Raster<u16>) {
     let k = camera.intrinsics;
     let labels = scene.labels();
-    let both = render_pixels(
+    let both = render_blocks(
         k.width,
         k.height,
         |_| (),
-        |x, y, _| {
-            let (ray, cos) = pixel_ray(camera, x as f64, y as f64);
-            let hit = bvh.intersect(&ray);
-            (depth_of(hit.as_ref(), cos), hit.map_or(0, |h| labels[h.instance as usize]))
+        |x0, y0, _| {
+            let (packet, cos) = block_rays(camera, x0, y0, |_| (0.0, 0.0));
+            let hits = bvh.intersect_packet(&packet);
+            std::array::from_fn(|i| {
+                (depth_of(hits[i].as_ref(), cos[i]), hits[i].map_or(0, |h| labels[h.instance as usize]))
+            })
         },
     );
     (both.map(|p| p.0), both.map(|p| p.1))

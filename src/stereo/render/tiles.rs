@@ -39,6 +39,47 @@ where
     out
 }
 
+/// Side of the square pixel block traced as one ray packet.
+pub const BLOCK: usize = 4;
+const _: () = assert!(BLOCK * BLOCK == crate::stereo::bvh::LANES);
+
+/// As [`render_pixels`], one `BLOCK × BLOCK` block at a time: `block(x0, y0, state)`
+/// returns the values of pixels `(x0 + i % BLOCK, y0 + i / BLOCK)` for lanes `i`; lanes
+/// outside the image are ignored.
+pub(crate) fn render_blocks<T, S>(
+    width: usize,
+    height: usize,
+    band_state: impl Fn(usize) -> S + Sync,
+    block: impl Fn(usize, usize, &mut S) -> [T; BLOCK * BLOCK] + Sync,
+) -> Raster<T>
+where
+    T: Send + Clone + Default,
+{
+    let mut out = Raster::filled(width, height, T::default());
+    if width == 0 {
+        return out;
+    }
+    out.data.par_chunks_mut(TILE * width).enumerate().for_each(|(band, rows)| {
+        let mut state = band_state(band);
+        let y0 = band * TILE;
+        let band_rows = rows.len() / width;
+        for tx in (0..width).step_by(TILE) {
+            for by in (0..band_rows).step_by(BLOCK) {
+                for bx in (tx..(tx + TILE).min(width)).step_by(BLOCK) {
+                    let values = block(bx, y0 + by, &mut state);
+                    for (i, v) in values.into_iter().enumerate() {
+                        let (x, dy) = (bx + i % BLOCK, by + i / BLOCK);
+                        if x < width && dy < band_rows {
+                            rows[dy * width + x] = v;
+                        }
+                    }
+                }
+            }
+        }
+    });
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -51,5 +92,12 @@ mod tests {
                 assert_eq!(*r.get(x, y), (x, y, y / TILE));
             }
         }
+        let b = render_blocks(
+            21,
+            19,
+            |band| band,
+            |x0, y0, band: &mut usize| std::array::from_fn(|i| (x0 + i % BLOCK, y0 + i / BLOCK, *band)),
+        );
+        assert_eq!(b, r);
     }
 }
