@@ -104,80 +104,53 @@ impl Bvh {
     /// Closest hits of the active lanes (`None` for inactive lanes and misses), equal to
     /// [`Bvh::intersect`] lane by lane.
     pub fn intersect_packet(&self, packet: &RayPacket) -> [Option<Hit>; LANES] {
-        let mut out = [None; LANES];
-        if self.nodes.is_empty() {
-            return out;
-        }
-        let Some(pre) = PacketPre::new(packet) else {
-            for (i, o) in out.iter_mut().enumerate() {
-                if packet.active[i] {
-                    *o = self.intersect(&packet.ray(i));
-                }
-            }
-            return out;
+        let Some((t_max, slot)) = self.walk(packet, false) else {
+            return std::array::from_fn(|i| {
+                packet.active[i].then(|| self.intersect(&packet.ray(i))).flatten()
+            });
         };
-        let mut t_max = packet.t_max;
-        for i in 0..LANES {
-            if !packet.active[i] {
-                t_max[i] = f32::NEG_INFINITY;
-            }
-        }
-        let mut slot = [u32::MAX; LANES];
-        self.traverse_packet(packet, &pre, &mut t_max, |_| false, &mut slot);
-        for i in 0..LANES {
-            if slot[i] != u32::MAX {
+        std::array::from_fn(|i| {
+            (slot[i] != u32::MAX).then(|| {
                 let (instance, triangle) = self.ids[slot[i] as usize];
-                out[i] = Some(Hit { t: t_max[i], triangle, instance, slot: slot[i] });
-            }
-        }
-        out
+                Hit { t: t_max[i], triangle, instance, slot: slot[i] }
+            })
+        })
     }
 
     /// Whether each active lane's ray is blocked (inactive lanes: `false`), equal to
     /// [`Bvh::occluded`] lane by lane.
     pub fn occluded_packet(&self, packet: &RayPacket) -> [bool; LANES] {
-        let mut out = [false; LANES];
-        if self.nodes.is_empty() || !packet.active.iter().any(|&a| a) {
-            return out;
+        match self.walk(packet, true) {
+            Some((_, slot)) => slot.map(|s| s != u32::MAX),
+            None => std::array::from_fn(|i| packet.active[i] && self.occluded(&packet.ray(i))),
         }
-        let Some(pre) = PacketPre::new(packet) else {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = packet.active[i] && self.occluded(&packet.ray(i));
-            }
-            return out;
-        };
-        // A blocked lane stops: its t_max becomes −∞, so no box or triangle accepts it.
-        let mut t_max = packet.t_max;
-        for i in 0..LANES {
-            if !packet.active[i] {
-                t_max[i] = f32::NEG_INFINITY;
-            }
-        }
-        let mut slot = [u32::MAX; LANES];
-        self.traverse_packet(
-            packet,
-            &pre,
-            &mut t_max,
-            |t| t.iter().all(|&v| v == f32::NEG_INFINITY),
-            &mut slot,
-        );
-        for i in 0..LANES {
-            out[i] = slot[i] != u32::MAX;
-        }
-        out
     }
 
-    /// The shared walk. Closest-hit mode shrinks `t_max` to each hit; any-hit mode (when
-    /// `done` is given a meaning) sets a hit lane's `t_max` to −∞ and stops once `done`.
+    /// Runs the packet walk: per lane the final `t_max` and the slot of the triangle hit
+    /// (`u32::MAX` for none). `None` when the lanes need single-ray queries instead.
+    fn walk(&self, packet: &RayPacket, any_hit: bool) -> Option<([f32; LANES], [u32; LANES])> {
+        let mut slot = [u32::MAX; LANES];
+        // Inactive lanes get t_max = −∞: no box or triangle accepts them.
+        let mut t_max: [f32; LANES] =
+            std::array::from_fn(|i| if packet.active[i] { packet.t_max[i] } else { f32::NEG_INFINITY });
+        if self.nodes.is_empty() || !packet.active.iter().any(|&a| a) {
+            return Some((t_max, slot));
+        }
+        let pre = PacketPre::new(packet)?;
+        self.traverse_packet(packet, &pre, &mut t_max, any_hit, &mut slot);
+        Some((t_max, slot))
+    }
+
+    /// The shared walk. Closest-hit mode shrinks `t_max` to each hit; any-hit mode sets a
+    /// blocked lane's `t_max` to −∞ (it stops) and returns once every lane has stopped.
     fn traverse_packet(
         &self,
         packet: &RayPacket,
         pre: &PacketPre,
         t_max: &mut [f32; LANES],
-        done: impl Fn(&[f32; LANES]) -> bool,
+        any_hit: bool,
         slot: &mut [u32; LANES],
     ) {
-        let any_hit = done(&[f32::NEG_INFINITY; LANES]);
         let mut stack = [0u32; MAX_DEPTH];
         let mut sp = 0;
         let mut node = 0usize;
@@ -195,7 +168,7 @@ impl Bvh {
                             }
                         }
                     }
-                    if any_hit && done(t_max) {
+                    if any_hit && t_max.iter().all(|&t| t == f32::NEG_INFINITY) {
                         return;
                     }
                 } else {

@@ -20,23 +20,16 @@ pub(crate) fn render_pixels<T, S>(
 where
     T: Send + Clone + Default,
 {
-    let mut out = Raster::filled(width, height, T::default());
-    if width == 0 {
-        return out;
-    }
-    out.data.par_chunks_mut(TILE * width).enumerate().for_each(|(band, rows)| {
-        let mut state = band_state(band);
-        let y0 = band * TILE;
-        let band_rows = rows.len() / width;
-        for tx in (0..width).step_by(TILE) {
-            for dy in 0..band_rows {
-                for x in tx..(tx + TILE).min(width) {
-                    rows[dy * width + x] = pixel(x, y0 + dy, &mut state);
-                }
+    render_blocks(width, height, band_state, |x0, y0, state| {
+        std::array::from_fn(|i| {
+            let (x, y) = (x0 + i % BLOCK, y0 + i / BLOCK);
+            if x < width && y < height {
+                pixel(x, y, state)
+            } else {
+                T::default()
             }
-        }
-    });
-    out
+        })
+    })
 }
 
 /// Side of the square pixel block traced as one ray packet.
@@ -92,12 +85,5 @@ mod tests {
                 assert_eq!(*r.get(x, y), (x, y, y / TILE));
             }
         }
-        let b = render_blocks(
-            21,
-            19,
-            |band| band,
-            |x0, y0, band: &mut usize| std::array::from_fn(|i| (x0 + i % BLOCK, y0 + i / BLOCK, *band)),
-        );
-        assert_eq!(b, r);
     }
 }
