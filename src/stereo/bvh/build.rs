@@ -5,12 +5,20 @@
 
 use super::ray::Vec3f;
 
-/// Number of bins per axis.
+/// Largest number of bins per axis.
 const BINS: usize = 16;
+
+/// Bins used for a node of `n` triangles: fewer for small nodes, whose cost is
+/// dominated by the sweeps over the bins rather than by binning the triangles.
+#[inline]
+fn bins_for(n: usize) -> usize {
+    n.clamp(4, BINS)
+}
 /// Largest leaf the SAH may choose.
 const MAX_LEAF: usize = 8;
-/// Cost of a node visit relative to one triangle test.
-const TRAVERSAL_COST: f32 = 0.5;
+/// Cost of a node visit relative to one triangle test (high: leaves of a few triangles
+/// build faster and trace as fast, measured on the bench scene with packets).
+const TRAVERSAL_COST: f32 = 3.0;
 /// Below this many triangles subtrees are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
 /// Past this depth nodes split at the object median, bounding the tree depth.
@@ -156,23 +164,24 @@ fn best_split(prims: &[PrimRef], centroids: &Bounds) -> Option<(usize, usize, f3
         if hi <= lo {
             continue;
         }
-        let scale = BINS as f32 / (hi - lo);
+        let nb = bins_for(prims.len());
+        let scale = nb as f32 / (hi - lo);
         let mut bins = [(Bounds::EMPTY, 0u32); BINS];
         for p in prims {
-            let b = (((p.centroid2(axis) - lo) * scale) as usize).min(BINS - 1);
+            let b = (((p.centroid2(axis) - lo) * scale) as usize).min(nb - 1);
             bins[b].0.grow(p.min, p.max);
             bins[b].1 += 1;
         }
         // Right-to-left sweep of areas × counts, then left-to-right with the cost.
         let mut right_cost = [0.0f32; BINS];
         let (mut acc, mut n) = (Bounds::EMPTY, 0u32);
-        for i in (1..BINS).rev() {
+        for i in (1..nb).rev() {
             acc.grow(bins[i].0.min, bins[i].0.max);
             n += bins[i].1;
             right_cost[i] = acc.half_area() * n as f32;
         }
         let (mut acc, mut n) = (Bounds::EMPTY, 0u32);
-        for i in 0..BINS - 1 {
+        for i in 0..nb - 1 {
             acc.grow(bins[i].0.min, bins[i].0.max);
             n += bins[i].1;
             let cost = acc.half_area() * n as f32 + right_cost[i + 1];
@@ -211,9 +220,10 @@ fn build_node(prims: &mut [PrimRef], first: usize, depth: usize) -> BuildNode {
                 return leaf;
             }
             let (lo, hi) = (centroids.min.0[axis], centroids.max.0[axis]);
-            let scale = BINS as f32 / (hi - lo);
+            let nb = bins_for(n);
+            let scale = nb as f32 / (hi - lo);
             let mid =
-                partition(prims, |p| (((p.centroid2(axis) - lo) * scale) as usize).min(BINS - 1) < boundary);
+                partition(prims, |p| (((p.centroid2(axis) - lo) * scale) as usize).min(nb - 1) < boundary);
             (axis, mid)
         }
         None => {
