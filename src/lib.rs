@@ -22,6 +22,7 @@ pub mod geom;
 pub mod io;
 pub mod parallel;
 pub mod raster;
+pub mod sim;
 pub mod tensor;
 
 pub use error::{Error, Result};

@@ -4,6 +4,8 @@
 
 mod aabb;
 mod hull;
+mod mass;
+mod mat3;
 mod mesh;
 mod primitives;
 mod quat;
@@ -13,6 +15,8 @@ mod vec3;
 
 pub use aabb::Aabb;
 pub use hull::convex_hull;
+pub use mass::{mesh_mass_properties, parallel_axis, MassProperties};
+pub use mat3::Mat3;
 pub use mesh::TriMesh;
 pub use primitives::{capsule, cuboid, cylinder, ellipsoid, icosphere, uv_sphere};
 pub use quat::Quat;
