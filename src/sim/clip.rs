@@ -231,6 +231,17 @@ pub fn reduce_to_four(points: &mut Vec<ContactPoint>, normal: Vec3) {
     if points.len() <= MAX_POINTS {
         return;
     }
+    // Points near the deepest come first: a far speculative point must never displace a
+    // touching one (that makes a body rock between two manifolds). Keep every point within
+    // `NEAR` of the deepest (or of touching), topped up by separation to four.
+    const NEAR: f64 = 5e-4;
+    points.sort_by(|a, b| a.separation.total_cmp(&b.separation));
+    let threshold = points[0].separation.max(0.0) + NEAR;
+    let near = points.iter().take_while(|p| p.separation <= threshold).count();
+    points.truncate(near.max(MAX_POINTS));
+    if points.len() <= MAX_POINTS {
+        return;
+    }
     let p = |c: &ContactPoint| (c.point_a + c.point_b) * 0.5;
     let deepest =
         (0..points.len()).min_by(|&i, &j| points[i].separation.total_cmp(&points[j].separation)).unwrap_or(0);

@@ -190,7 +190,8 @@ pub fn run_drop(objects: &[DropObject], scenario: &DropScenario, seed: u64) -> R
     }
     scenario.bin.validate()?;
     let (z0, z1) = scenario.release_height;
-    if !(z0.is_finite() && z1.is_finite() && z0 <= z1) || !(scenario.release_interval >= 0.0) {
+    let interval_ok = scenario.release_interval.is_finite() && scenario.release_interval >= 0.0;
+    if !(z0.is_finite() && z1.is_finite() && z0 <= z1 && interval_ok) {
         return Err(Error::invalid(
             "DropScenario",
             "release heights must be ordered and finite, the interval >= 0",

@@ -33,19 +33,18 @@ pub fn update_sleep(bodies: &mut [RigidBody], manifolds: &[Manifold], time_to_sl
     }
     // The stillest-time minimum of every island.
     let mut island_min = vec![f64::INFINITY; n];
-    for i in 0..n {
-        if bodies[i].kind == BodyKind::Dynamic {
+    for (i, body) in bodies.iter().enumerate() {
+        if body.kind == BodyKind::Dynamic {
             let r = find(&mut parent, i);
-            island_min[r] = island_min[r].min(bodies[i].sleep_time);
+            island_min[r] = island_min[r].min(body.sleep_time);
         }
     }
-    for i in 0..n {
-        if bodies[i].kind != BodyKind::Dynamic {
+    for (i, body) in bodies.iter_mut().enumerate() {
+        if body.kind != BodyKind::Dynamic {
             continue;
         }
         let r = find(&mut parent, i);
         let sleep = enabled && island_min[r] >= time_to_sleep;
-        let body = &mut bodies[i];
         if sleep && !body.asleep {
             body.linear_velocity = crate::geom::Vec3::ZERO;
             body.angular_velocity = crate::geom::Vec3::ZERO;

@@ -72,6 +72,8 @@ impl Manifold {
         match_distance: f64,
     ) -> Manifold {
         let inv = rot_a.conjugate();
+        // Each previous point warm-starts at most one new point (nearest first).
+        let mut used = [false; 8];
         let points = set
             .points
             .iter()
@@ -88,10 +90,13 @@ impl Manifold {
                     let nearest = old
                         .points
                         .iter()
-                        .map(|q| ((q.anchor_a - anchor_a).length_squared(), q))
+                        .enumerate()
+                        .filter(|(k, _)| !used[*k])
+                        .map(|(k, q)| ((q.anchor_a - anchor_a).length_squared(), k, q))
                         .min_by(|x, y| x.0.total_cmp(&y.0));
-                    if let Some((d2, q)) = nearest {
+                    if let Some((d2, k, q)) = nearest {
                         if d2 <= match_distance * match_distance {
+                            used[k] = true;
                             p.normal_impulse = q.normal_impulse;
                             p.friction_impulse = q.friction_impulse;
                         }

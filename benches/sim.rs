@@ -1,0 +1,26 @@
+//! `drop/mixed_10`, `drop/mixed_30`: the drop scenario of `bench-scenes.md`, building
+//! included (object shapes, hulls, the world), one core.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pileseg::sim::drop::bench_objects;
+use pileseg::sim::{run_drop, DropScenario};
+
+fn drop_bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("drop");
+    group.sample_size(10);
+    for n in [10usize, 30] {
+        let scenario = DropScenario::default();
+        let probe = run_drop(&bench_objects(n, 12345).unwrap(), &scenario, 12345).unwrap();
+        eprintln!("drop/mixed_{n}: {:?}", probe.stats);
+        group.bench_function(format!("mixed_{n}"), |b| {
+            b.iter(|| {
+                let objects = bench_objects(n, 12345).unwrap();
+                run_drop(&objects, &scenario, 12345).unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, drop_bench);
+criterion_main!(benches);
