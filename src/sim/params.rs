@@ -4,7 +4,8 @@ use crate::geom::Vec3;
 use crate::{Error, Result};
 
 /// Simulation parameters (SI units). The defaults are the ones the drop scenario and the
-/// benchmarks use: a fixed step of 1/240 s with one substep.
+/// benchmarks use: a fixed step of 1/240 s (collision once per step) with two solver
+/// substeps of 1/480 s, 4 biased and 2 relaxing iterations each, 120 Hz contacts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimParams {
     /// Gravity (m/s²).
@@ -50,10 +51,10 @@ impl Default for SimParams {
         SimParams {
             gravity: Vec3::new(0.0, 0.0, -9.81),
             dt: 1.0 / 240.0,
-            substeps: 1,
-            iterations: 8,
-            relax_iterations: 3,
-            contact_hertz: 60.0,
+            substeps: 2,
+            iterations: 4,
+            relax_iterations: 2,
+            contact_hertz: 120.0,
             contact_damping_ratio: 10.0,
             max_push_velocity: 0.5,
             contact_margin: 0.002,
