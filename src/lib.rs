@@ -27,6 +27,7 @@ pub mod nn;
 pub mod parallel;
 pub mod raster;
 pub mod stereo;
+pub mod sim;
 pub mod tensor;
 
 pub use error::{Error, Result};
