@@ -3,7 +3,17 @@
 //! disk, the dataset root, COCO export, preview sheets and click-seed sampling.
 
 pub mod catalogue;
+pub mod coco;
 mod contours;
+mod depth_code;
+pub mod folder;
+mod meta;
+pub mod seeds;
+pub mod visibility;
 
 pub use catalogue::{Catalogue, ObjectInstance, ObjectType};
 pub use contours::contours_from_labels;
+pub use depth_code::{decode_depth, encode_depth};
+pub use folder::{read_scene, scene_dir, write_scene, Scene};
+pub use meta::{ObjectMeta, PoseMeta, SceneKind, SceneMeta};
+pub use visibility::{GraspRule, Visibility};
