@@ -8,6 +8,7 @@ mod contours;
 mod depth_code;
 pub mod folder;
 mod meta;
+pub mod preview;
 pub mod seeds;
 pub mod visibility;
 
