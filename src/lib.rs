@@ -24,6 +24,7 @@ pub mod geom;
 pub mod io;
 pub mod parallel;
 pub mod raster;
+pub mod sim;
 pub mod stereo;
 pub mod tensor;
 

@@ -4,6 +4,8 @@
 
 mod aabb;
 mod hull;
+mod mass;
+mod mat3;
 mod mesh;
 pub mod mesh_io;
 mod primitives;
@@ -14,6 +16,8 @@ mod vec3;
 
 pub use aabb::Aabb;
 pub use hull::convex_hull;
+pub use mass::{mesh_mass_properties, parallel_axis, MassProperties};
+pub use mat3::Mat3;
 pub use mesh::TriMesh;
 pub use mesh_io::{load_mesh, MeshFile, MeshPart};
 pub use primitives::{capsule, cuboid, cylinder, ellipsoid, icosphere, uv_sphere};
