@@ -11,6 +11,7 @@
 //! - [`geom`]: vectors, quaternions, transforms, meshes.
 //! - [`io`]: atomic writes, PNG files.
 //! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
+//! - [`stereo`]: semi-global matching, PFM disparity files.
 //!
 //! Every fallible function returns [`Result`] with the one [`Error`] type.
 
@@ -22,6 +23,7 @@ pub mod geom;
 pub mod io;
 pub mod parallel;
 pub mod raster;
+pub mod stereo;
 pub mod tensor;
 
 pub use error::{Error, Result};

@@ -1,0 +1,88 @@
+//! [`match_pair`]: the whole semi-global matcher, stage after stage.
+
+use super::aggregate::aggregate_rows;
+use super::check::left_right_check;
+use super::cost::CostVolume;
+use super::filter::{median3x3, remove_speckles};
+use super::params::SgmParams;
+use super::select::{select_row, RowDisparity, Selection};
+use crate::{Error, Raster, Result};
+
+/// The left and right disparity maps straight out of selection (before any check or
+/// filter), pixels, infinite = invalid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawDisparities {
+    /// Left (reference) disparities, sub-pixel if asked, after the uniqueness test.
+    pub left: Raster<f32>,
+    /// Right-image disparities from the same aggregated costs (integer).
+    pub right: Raster<f32>,
+}
+
+fn check_inputs(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Result<()> {
+    params.validate()?;
+    if left.size() != right.size() {
+        return Err(Error::shape(
+            "sgm::match_pair",
+            format!("left is {}x{}, right is {}x{}", left.width, left.height, right.width, right.height),
+        ));
+    }
+    if left.width < 2 || left.height < 1 {
+        return Err(Error::shape("sgm::match_pair", format!("{}x{} is too small", left.width, left.height)));
+    }
+    Ok(())
+}
+
+/// Census costs, path aggregation and selection (WTA, uniqueness, sub-pixel) for a
+/// rectified pair of 8-bit grey images of the same size.
+pub fn match_raw(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Result<RawDisparities> {
+    check_inputs(left, right, params)?;
+    let (w, h) = left.size();
+    let volume = CostVolume::new(left, right, params);
+    let sel = Selection {
+        width: w,
+        num_disp: params.num_disp,
+        min_disp: params.min_disp,
+        uniqueness_ratio: params.uniqueness_ratio,
+        subpixel: params.subpixel,
+    };
+    let mut rows = vec![RowDisparity::default(); h];
+    aggregate_rows(&volume, left, params, &mut rows, |_, s_row, out| {
+        select_row(s_row, &sel, |x| volume.valid_range(x), out)
+    });
+    let mut left_map = Raster::filled(w, h, f32::INFINITY);
+    let mut right_map = left_map.clone();
+    for (y, row) in rows.iter().enumerate() {
+        left_map.data[y * w..(y + 1) * w].copy_from_slice(&row.left);
+        right_map.data[y * w..(y + 1) * w].copy_from_slice(&row.right);
+    }
+    Ok(RawDisparities { left: left_map, right: right_map })
+}
+
+/// Semi-global matching of a rectified pair (Hirschmüller, PAMI 2008): census (+ BT)
+/// costs, aggregation along 4, 8 or 16 paths, winner-takes-all with the uniqueness test,
+/// parabola sub-pixel, left-right check, speckle filter and 3×3 median, as `params`
+/// asks. The left image is the reference: pixel `(x, y)` of the result holds the
+/// disparity `d` (pixels, in `[min_disp, min_disp + num_disp)`) such that it matches the
+/// right pixel `(x - d, y)`; `f32::INFINITY` marks invalid pixels.
+///
+/// Errors if the images differ in size, are smaller than 2×1, or `params` is invalid.
+///
+/// ```
+/// use pileseg::stereo::sgm::{match_pair, SgmParams};
+/// use pileseg::Raster;
+/// let left = Raster::filled(32, 8, 100u8);
+/// let disparity = match_pair(&left, &left, &SgmParams::with_range(0, 8))?;
+/// assert!(disparity.data.iter().all(|d| d.is_infinite())); // no texture, no match
+/// # Ok::<(), pileseg::Error>(())
+/// ```
+pub fn match_pair(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Result<Raster<f32>> {
+    let RawDisparities { left: mut disparity, right: right_disparity } = match_raw(left, right, params)?;
+    if let Some(max_diff) = params.lr_max_diff {
+        left_right_check(&mut disparity, &right_disparity, max_diff);
+    }
+    remove_speckles(&mut disparity, params.speckle_size, params.speckle_range);
+    if params.median {
+        disparity = median3x3(&disparity);
+    }
+    Ok(disparity)
+}

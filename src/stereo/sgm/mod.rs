@@ -1,0 +1,16 @@
+//! Semi-global matching (Hirschmüller, PAMI 2008), one file per stage:
+//! [`census`] → [`cost`] (Hamming + optional Birchfield–Tomasi) → [`aggregate`] (the path
+//! scan) → [`select`] (WTA, uniqueness, sub-pixel) → [`check`] (left-right) → [`filter`]
+//! (speckles, median). [`match_pair`] runs them all with one [`SgmParams`].
+
+pub mod aggregate;
+pub mod census;
+pub mod check;
+pub mod cost;
+pub mod filter;
+mod matcher;
+pub mod params;
+pub mod select;
+
+pub use matcher::{match_pair, match_raw, RawDisparities};
+pub use params::{Paths, SgmParams};
