@@ -1,8 +1,8 @@
 //! The catalogue: every type has a closed, outward render mesh of a plausible size, a
 //! collider that covers it, and scaling that stays in range; user meshes load from a folder.
 
-use pileseg::data::catalogue::{procedural_types, Catalogue, ConvexShape};
-use pileseg::geom::{is_closed_manifold, Vec3};
+use pileseg::data::catalogue::{procedural_types, Catalogue};
+use pileseg::geom::{is_closed_manifold, Transform, Vec3};
 use rand::SeedableRng;
 
 #[test]
@@ -12,7 +12,7 @@ fn at_least_fifteen_closed_types_with_colliders_that_match_their_meshes() {
     let mut names: Vec<_> = types.iter().map(|t| t.name.clone()).collect();
     names.dedup();
     assert_eq!(names.len(), types.len());
-    let compounds = types.iter().filter(|t| t.collider.parts.len() > 1).count();
+    let compounds = types.iter().filter(|t| t.shape.pieces().len() > 1).count();
     assert!(compounds >= 6, "{compounds} compounds");
     for t in &types {
         let mesh = &t.render_mesh;
@@ -20,14 +20,11 @@ fn at_least_fifteen_closed_types_with_colliders_that_match_their_meshes() {
         let volume = mesh.signed_volume();
         // Between a 1 cm³ and a 2-litre object.
         assert!((1e-6..2e-3).contains(&volume), "{} volume {volume}", t.name);
-        let (m, c) = (mesh.aabb(), t.collider.aabb());
+        let (m, c) = (mesh.aabb(), t.shape.aabb(&Transform::IDENTITY));
         let gap = (m.min - c.min).abs().max_elem().max((m.max - c.max).abs().max_elem());
         assert!(gap < 0.004, "{}: collider box {c:?} vs mesh box {m:?}", t.name);
-        for p in &t.collider.parts {
-            if let ConvexShape::Hull { points } = &p.shape {
-                assert!(points.len() >= 4 && points.len() <= 200, "{}: {} hull points", t.name, points.len());
-            }
-        }
+        let mass = t.shape.mass_properties(1000.0);
+        assert!(mass.mass > 0.0 && mass.mass < 2.0, "{}: {} kg of water", t.name, mass.mass);
     }
 }
 
@@ -37,7 +34,7 @@ fn instances_scale_within_range_and_keep_collider_and_mesh_together() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
     for (i, t) in cat.types.iter().enumerate() {
         for _ in 0..5 {
-            let inst = t.instantiate(i, &mut rng);
+            let inst = t.instantiate(i, &mut rng).unwrap();
             let lo = t.scale.isotropic[0] * t.scale.anisotropic[0];
             let hi = t.scale.isotropic[1] * t.scale.anisotropic[1];
             for s in inst.scale.to_array() {
@@ -45,8 +42,9 @@ fn instances_scale_within_range_and_keep_collider_and_mesh_together() {
             }
             assert!(inst.albedo >= t.albedo[0] && inst.albedo <= t.albedo[1]);
             let expected = t.render_mesh.signed_volume() * inst.scale.x * inst.scale.y * inst.scale.z;
-            assert!((inst.render_mesh.signed_volume() - expected).abs() < 1e-12 * expected.max(1.0));
-            let (m, c) = (inst.render_mesh.aabb(), inst.collider.aabb());
+            let scaled = inst.render_mesh.scaled(inst.scale);
+            assert!((scaled.signed_volume() - expected).abs() < 1e-12 * expected.max(1.0));
+            let (m, c) = (scaled.aabb(), inst.shape.aabb(&Transform::IDENTITY));
             let gap = (m.min - c.min).abs().max_elem().max((m.max - c.max).abs().max_elem());
             assert!(gap < 0.006, "{}: scaled collider box {c:?} vs mesh box {m:?}", t.name);
         }
@@ -82,12 +80,12 @@ fn a_mesh_dir_gives_hull_and_compound_types() {
     let n = procedural_types().unwrap().len();
     assert_eq!(cat.types.len(), n + 2);
     let blocks = &cat.types[cat.index_of("blocks").unwrap()];
-    assert_eq!(blocks.collider.parts.len(), 2);
+    assert_eq!(blocks.shape.pieces().len(), 2);
     assert!(is_closed_manifold(&blocks.render_mesh));
     assert!((blocks.render_mesh.signed_volume() - (0.04f64.powi(3) * 3.0)).abs() < 1e-12);
     assert!((blocks.render_mesh.aabb().center() - Vec3::ZERO).length() < 1e-12);
     let tetra = &cat.types[cat.index_of("tetra").unwrap()];
-    assert_eq!(tetra.collider.parts.len(), 1);
+    assert_eq!(tetra.shape.pieces().len(), 1);
     std::fs::write(dir.join("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
     let e = Catalogue::new(Some(&dir)).unwrap_err().to_string();
     assert!(e.contains("broken.obj:3:"), "{e}");

@@ -6,6 +6,7 @@
 use super::depth_code::decode_depth;
 use super::{contours_from_labels, SceneMeta};
 use crate::io::{read_gray16, read_gray8, write_atomic, write_gray16, write_gray8};
+use crate::stereo::pfm::{read_pfm, write_pfm};
 use crate::{Error, Raster, Result};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -124,7 +125,7 @@ pub fn write_scene(dir: &Path, scene: &Scene) -> Result<()> {
     write_gray8(dir.join("right.png"), &scene.right)?;
     write_gray16(dir.join("depth.png"), &scene.depth)?;
     write_gray16(dir.join("depth_gt.png"), &scene.depth_gt)?;
-    write_atomic(dir.join("disparity.pfm"), &pfm::encode(&scene.disparity))?;
+    write_pfm(dir.join("disparity.pfm"), &scene.disparity)?;
     write_gray16(dir.join("labels.png"), &scene.labels)?;
     write_gray8(dir.join("edges.png"), &scene.edges.map(|&e| if e != 0 { 255 } else { 0 }))?;
     let mut json = serde_json::to_vec_pretty(&scene.meta)
@@ -142,15 +143,13 @@ pub fn read_scene(dir: &Path) -> Result<Scene> {
     if edges.data.iter().any(|&e| e != 0 && e != 255) {
         return Err(Error::format(edges_path, "holds values other than 0 and 255"));
     }
-    let disparity_path = dir.join("disparity.pfm");
-    let bytes = std::fs::read(&disparity_path).map_err(|e| Error::io(&disparity_path, e))?;
     let scene = Scene {
         meta,
         left: read_gray8(dir.join("left.png"))?,
         right: read_gray8(dir.join("right.png"))?,
         depth: read_gray16(dir.join("depth.png"))?,
         depth_gt: read_gray16(dir.join("depth_gt.png"))?,
-        disparity: pfm::decode(&bytes).map_err(|msg| Error::format(&disparity_path, msg))?,
+        disparity: read_pfm(dir.join("disparity.pfm"))?,
         labels: read_gray16(dir.join("labels.png"))?,
         edges: edges.map(|&e| u8::from(e != 0)),
     };
@@ -163,59 +162,4 @@ pub fn read_meta(dir: &Path) -> Result<SceneMeta> {
     let path = dir.join(SCENE_JSON);
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     serde_json::from_str(&text).map_err(|e| Error::format_at(&path, e.line(), format!("bad scene.json: {e}")))
-}
-
-/// PFM (Middlebury: `Pf`, width height, `-1.0` for little-endian, rows bottom to top).
-/// Kept here until `stereo::pfm` lands, then replaced by it.
-mod pfm {
-    use crate::Raster;
-
-    pub fn encode(r: &Raster<f32>) -> Vec<u8> {
-        let mut out = format!("Pf\n{} {}\n-1.0\n", r.width, r.height).into_bytes();
-        for y in (0..r.height).rev() {
-            for v in r.row(y) {
-                out.extend_from_slice(&v.to_le_bytes());
-            }
-        }
-        out
-    }
-
-    pub fn decode(bytes: &[u8]) -> Result<Raster<f32>, String> {
-        let mut fields = Vec::new();
-        let mut pos = 0;
-        while fields.len() < 4 {
-            while pos < bytes.len() && bytes[pos].is_ascii_whitespace() {
-                pos += 1;
-            }
-            let start = pos;
-            while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() {
-                pos += 1;
-            }
-            if start == pos {
-                return Err("truncated PFM header".into());
-            }
-            fields.push(String::from_utf8_lossy(&bytes[start..pos]).into_owned());
-        }
-        pos += 1;
-        if fields[0] != "Pf" {
-            return Err(format!("not a grayscale PFM (magic {:?})", fields[0]));
-        }
-        let (w, h): (usize, usize) = match (fields[1].parse(), fields[2].parse()) {
-            (Ok(w), Ok(h)) => (w, h),
-            _ => return Err("bad PFM size".into()),
-        };
-        let scale: f64 = fields[3].parse().map_err(|_| "bad PFM scale".to_string())?;
-        let body = bytes.get(pos..).unwrap_or(&[]);
-        if body.len() != w * h * 4 {
-            return Err(format!("PFM body has {} bytes, {w}x{h} needs {}", body.len(), w * h * 4));
-        }
-        let mut data = vec![0f32; w * h];
-        for (i, chunk) in body.chunks_exact(4).enumerate() {
-            let b = chunk.try_into().unwrap();
-            let v = if scale < 0.0 { f32::from_le_bytes(b) } else { f32::from_be_bytes(b) };
-            let (x, row_from_bottom) = (i % w, i / w);
-            data[(h - 1 - row_from_bottom) * w + x] = v;
-        }
-        Raster::from_vec(w, h, data).map_err(|e| e.to_string())
-    }
 }

@@ -5,17 +5,16 @@
 //! An [`ObjectType`] is a template in its local frame (metres, z up); an instance draws
 //! a per-axis scale and an albedo from it ([`ObjectType::instantiate`]).
 
-mod collider;
 mod lathe;
 mod procedural;
 mod user;
 
-pub use collider::{Collider, ColliderPart, ConvexShape};
 pub use lathe::revolve;
 pub use procedural::procedural_types;
 pub use user::load_mesh_dir;
 
 use crate::geom::{TriMesh, Vec3};
+use crate::sim::Shape;
 use crate::{Error, Result};
 use rand::Rng;
 use std::sync::Arc;
@@ -57,8 +56,9 @@ pub struct ObjectType {
     pub name: String,
     /// The mesh the renderer draws, in the local frame (m).
     pub render_mesh: Arc<TriMesh>,
-    /// The collision shape in the same frame.
-    pub collider: Collider,
+    /// The collision shape in the same frame (a compound of convex pieces where the
+    /// object is concave).
+    pub shape: Arc<Shape>,
     /// Instance scaling.
     pub scale: ScaleRange,
     /// Range of the IR albedo (reflectance in [0, 1]) drawn per instance.
@@ -76,25 +76,25 @@ pub struct ObjectInstance {
     pub scale: Vec3,
     /// IR albedo in [0, 1].
     pub albedo: f64,
-    /// The scaled render mesh (local frame, m).
+    /// The type's render mesh, unscaled and shared (the renderer applies `scale`).
     pub render_mesh: Arc<TriMesh>,
-    /// The scaled collider (local frame, m).
-    pub collider: Collider,
+    /// The scaled collision shape (local frame, m).
+    pub shape: Arc<Shape>,
 }
 
 impl ObjectType {
     /// Draws a scale and an albedo and builds the scaled instance.
-    pub fn instantiate(&self, type_index: usize, rng: &mut impl Rng) -> ObjectInstance {
+    pub fn instantiate(&self, type_index: usize, rng: &mut impl Rng) -> Result<ObjectInstance> {
         let scale = self.scale.sample(rng);
         let albedo = uniform(rng, self.albedo);
-        ObjectInstance {
+        Ok(ObjectInstance {
             type_index,
             name: self.name.clone(),
             scale,
             albedo,
-            render_mesh: Arc::new(self.render_mesh.scaled(scale)),
-            collider: self.collider.scaled(scale),
-        }
+            render_mesh: self.render_mesh.clone(),
+            shape: Arc::new(self.shape.scaled(scale)?),
+        })
     }
 }
 

@@ -4,8 +4,9 @@
 //! local origin, z up; concave types (cups, mugs, blister packs, brackets, trays, the
 //! U channel) collide as compounds of convex parts.
 
-use super::{revolve, Collider, ColliderPart, ConvexShape, ObjectType, ScaleRange};
+use super::{revolve, ObjectType, ScaleRange};
 use crate::geom::{convex_hull, cuboid, ellipsoid, icosphere, Transform, TriMesh, Vec3};
+use crate::sim::Shape;
 use crate::Result;
 use std::f64::consts::TAU;
 use std::sync::Arc;
@@ -13,53 +14,56 @@ use std::sync::Arc;
 const SEGMENTS: u32 = 24;
 const COLLIDER_SEGMENTS: u32 = 12;
 
+/// Convex pieces placed in an object's frame, before they become one [`Shape`].
+type Parts = Vec<(Transform, Shape)>;
+
 fn kind(
     name: &str,
     render: TriMesh,
-    collider: Collider,
+    parts: Parts,
     iso: [f64; 2],
     aniso: [f64; 2],
     albedo: [f64; 2],
-) -> ObjectType {
-    ObjectType {
+) -> Result<ObjectType> {
+    Ok(ObjectType {
         name: name.to_string(),
         render_mesh: Arc::new(render),
-        collider,
+        shape: Arc::new(Shape::compound(parts)?),
         scale: ScaleRange { isotropic: iso, anisotropic: aniso },
         albedo,
-    }
+    })
 }
 
-fn part(at: Vec3, shape: ConvexShape) -> ColliderPart {
-    ColliderPart { pose: Transform::from_translation(at), shape }
+fn at(position: Vec3, shape: Shape) -> (Transform, Shape) {
+    (Transform::from_translation(position), shape)
 }
 
-fn hull_part(points: Vec<Vec3>) -> ColliderPart {
-    part(Vec3::ZERO, ConvexShape::Hull { points })
+fn hull_part(points: &[Vec3]) -> Result<(Transform, Shape)> {
+    Ok(at(Vec3::ZERO, Shape::convex_hull(points)?))
 }
 
-fn boxed(half: Vec3, at: Vec3) -> Result<(TriMesh, ColliderPart)> {
-    let mesh = cuboid(half)?.transformed(&Transform::from_translation(at));
-    Ok((mesh, part(at, ConvexShape::Cuboid { half_extents: half })))
+fn boxed(half: Vec3, position: Vec3) -> Result<(TriMesh, (Transform, Shape))> {
+    let mesh = cuboid(half)?.transformed(&Transform::from_translation(position));
+    Ok((mesh, at(position, Shape::cuboid(half)?)))
 }
 
 /// A compound of boxes `(half extents, centre)`: render meshes appended, one part each.
-fn boxes(pieces: &[(Vec3, Vec3)]) -> Result<(TriMesh, Collider)> {
+fn boxes(pieces: &[(Vec3, Vec3)]) -> Result<(TriMesh, Parts)> {
     let mut mesh = TriMesh::default();
-    let mut collider = Collider::default();
-    for &(half, at) in pieces {
-        let (m, p) = boxed(half, at)?;
+    let mut parts = Vec::new();
+    for &(half, position) in pieces {
+        let (m, p) = boxed(half, position)?;
         mesh.append(&m);
-        collider.parts.push(p);
+        parts.push(p);
     }
-    Ok((mesh, collider))
+    Ok((mesh, parts))
 }
 
-/// A convex type: the render mesh is the hull of `points`, the collider its vertices.
-fn convex(points: &[Vec3]) -> Result<(TriMesh, Collider)> {
+/// A convex type: the render mesh is the hull of `points`, and so is the collider.
+fn convex(points: &[Vec3]) -> Result<(TriMesh, Parts)> {
     let hull = convex_hull(points)?;
-    let collider = Collider::single(ConvexShape::Hull { points: hull.vertices.clone() });
-    Ok((hull, collider))
+    let parts = vec![hull_part(&hull.vertices)?];
+    Ok((hull, parts))
 }
 
 /// A profile's vertices at collision resolution, for the hull of a convex solid of revolution.
@@ -69,7 +73,7 @@ fn revolved_points(profile: &[(f64, f64)]) -> Vec<Vec3> {
 
 /// An open cup: a tapered wall of `thickness` from `r_bottom` to `r_top`, `height` tall,
 /// centred on z = 0; the collider is the bottom disc plus 8 wall wedges.
-fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> (TriMesh, Collider) {
+fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> Result<(TriMesh, Parts)> {
     let (z0, z1) = (-height / 2.0, height / 2.0);
     let profile = [
         (0.0, z0),
@@ -80,11 +84,8 @@ fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> (TriMesh,
         (0.0, z0 + thickness),
     ];
     let mesh = revolve(&profile, SEGMENTS);
-    let bottom = part(
-        Vec3::new(0.0, 0.0, z0 + thickness / 2.0),
-        ConvexShape::Cylinder { radius: r_bottom, half_height: thickness / 2.0 },
-    );
-    let mut collider = Collider { parts: vec![bottom] };
+    let bottom = at(Vec3::new(0.0, 0.0, z0 + thickness / 2.0), Shape::cylinder(r_bottom, thickness / 2.0)?);
+    let mut parts = vec![bottom];
     const WEDGES: usize = 8;
     for k in 0..WEDGES {
         let mut points = Vec::new();
@@ -94,13 +95,13 @@ fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> (TriMesh,
                 points.push(dir * r + Vec3::new(0.0, 0.0, z));
             }
         }
-        collider.parts.push(hull_part(points));
+        parts.push(hull_part(&points)?);
     }
-    (mesh, collider)
+    Ok((mesh, parts))
 }
 
 /// A rounded box: the Minkowski sum of a box of half sides `half - radius` and a sphere.
-fn rounded_box(half: Vec3, radius: f64) -> Result<(TriMesh, Collider)> {
+fn rounded_box(half: Vec3, radius: f64) -> Result<(TriMesh, Parts)> {
     let ball = icosphere(radius, 1)?;
     let inner = half - Vec3::splat(radius);
     let mut points = Vec::new();
@@ -138,7 +139,7 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
         ("box_long", Vec3::new(0.08, 0.02, 0.02)),
     ] {
         let (mesh, collider) = boxes(&[(half, Vec3::ZERO)])?;
-        types.push(kind(name, mesh, collider, [0.8, 1.2], [0.8, 1.25], cardboard));
+        types.push(kind(name, mesh, collider, [0.8, 1.2], [0.8, 1.25], cardboard)?);
     }
 
     // A drink carton with a gabled top.
@@ -150,55 +151,58 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     }
     points.extend([Vec3::new(-w, 0.0, h), Vec3::new(w, 0.0, h)]);
     let (mesh, collider) = convex(&points)?;
-    types.push(kind("carton", mesh, collider, [0.8, 1.1], [0.9, 1.1], cardboard));
+    types.push(kind("carton", mesh, collider, [0.8, 1.1], [0.9, 1.1], cardboard)?);
 
     // A plastic bottle: body cylinder, shoulder and neck as one hull.
     let (r, h, neck, shoulder) = (0.032, 0.1, 0.012, 0.035);
     let body_top = h - shoulder - 0.025;
     let profile = [(0.0, -h), (r, -h), (r, body_top), (neck, h - 0.025), (neck, h), (0.0, h)];
     let mesh = revolve(&profile, SEGMENTS);
-    let body = part(
-        Vec3::new(0.0, 0.0, (body_top - h) / 2.0),
-        ConvexShape::Cylinder { radius: r, half_height: (body_top + h) / 2.0 },
-    );
-    let top = hull_part(revolved_points(&profile[2..]));
-    types.push(kind("bottle", mesh, Collider { parts: vec![body, top] }, [0.8, 1.15], [0.9, 1.1], plastic));
+    let body = at(Vec3::new(0.0, 0.0, (body_top - h) / 2.0), Shape::cylinder(r, (body_top + h) / 2.0)?);
+    let top = hull_part(&revolved_points(&profile[2..]))?;
+    types.push(kind("bottle", mesh, vec![body, top], [0.8, 1.15], [0.9, 1.1], plastic)?);
 
     // A drink can with bevelled rims.
     let (r, h) = (0.033, 0.06);
     let profile = [(0.0, -h), (0.85 * r, -h), (r, -h + 0.006), (r, h - 0.006), (0.85 * r, h), (0.0, h)];
-    let collider = Collider::single(ConvexShape::Cylinder { radius: r, half_height: h });
-    types.push(kind("can", revolve(&profile, SEGMENTS), collider, [0.85, 1.15], [0.95, 1.05], metal));
+    let collider = vec![at(Vec3::ZERO, Shape::cylinder(r, h)?)];
+    types.push(kind("can", revolve(&profile, SEGMENTS), collider, [0.85, 1.15], [0.95, 1.05], metal)?);
 
     // A jar with a narrower lid.
     let (r, h, lid) = (0.04, 0.045, 0.036);
     let profile = [(0.0, -h), (r, -h), (r, h - 0.015), (lid, h - 0.012), (lid, h), (0.0, h)];
     let (_, collider) = convex(&revolved_points(&profile))?;
-    types.push(kind("jar", revolve(&profile, SEGMENTS), collider, [0.8, 1.2], [0.95, 1.05], plastic));
+    types.push(kind("jar", revolve(&profile, SEGMENTS), collider, [0.8, 1.2], [0.95, 1.05], plastic)?);
 
     // A pill bottle with a wider cap.
     let profile =
         [(0.0, -0.035), (0.02, -0.035), (0.02, 0.022), (0.022, 0.022), (0.022, 0.035), (0.0, 0.035)];
-    let body =
-        part(Vec3::new(0.0, 0.0, -0.0065), ConvexShape::Cylinder { radius: 0.02, half_height: 0.0285 });
-    let cap = part(Vec3::new(0.0, 0.0, 0.0285), ConvexShape::Cylinder { radius: 0.022, half_height: 0.0065 });
-    let collider = Collider { parts: vec![body, cap] };
-    types.push(kind("pill_bottle", revolve(&profile, SEGMENTS), collider, [0.8, 1.3], [0.95, 1.05], plastic));
+    let body = at(Vec3::new(0.0, 0.0, -0.0065), Shape::cylinder(0.02, 0.0285)?);
+    let cap = at(Vec3::new(0.0, 0.0, 0.0285), Shape::cylinder(0.022, 0.0065)?);
+    let collider = vec![body, cap];
+    types.push(kind(
+        "pill_bottle",
+        revolve(&profile, SEGMENTS),
+        collider,
+        [0.8, 1.3],
+        [0.95, 1.05],
+        plastic,
+    )?);
 
     // A spray can: cylinder with a domed top.
     let (r, h) = (0.026, 0.07);
     let mut profile = vec![(0.0, -h), (r, -h)];
     profile.extend(dome_profile(r, 0.025, h).into_iter().skip(1));
-    let body = part(Vec3::ZERO, ConvexShape::Cylinder { radius: r, half_height: h });
-    let dome = hull_part(revolved_points(&dome_profile(r, 0.025, h)));
+    let body = at(Vec3::ZERO, Shape::cylinder(r, h)?);
+    let dome = hull_part(&revolved_points(&dome_profile(r, 0.025, h)))?;
     types.push(kind(
         "spray_can",
         revolve(&profile, SEGMENTS),
-        Collider { parts: vec![body, dome] },
+        vec![body, dome],
         [0.85, 1.15],
         [0.95, 1.05],
         metal,
-    ));
+    )?);
 
     // A yoghurt pot: a tapered closed tub.
     let profile = [(0.0, -0.037), (0.028, -0.037), (0.038, 0.037), (0.0, 0.037)];
@@ -210,7 +214,7 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
         [0.85, 1.2],
         [0.95, 1.05],
         plastic,
-    ));
+    )?);
 
     // A toothpaste tube: round at the cap end, flattened to a seam at the other.
     let mut points: Vec<Vec3> = (0..16)
@@ -229,56 +233,54 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
         Vec3::new(-0.07, 0.0, 0.0),
     );
     mesh.append(&cap.transformed(&turn));
-    collider.parts.push(ColliderPart {
-        pose: Transform::new(turn.rotation, Vec3::new(-0.075, 0.0, 0.0)),
-        shape: ConvexShape::Cylinder { radius: 0.009, half_height: 0.005 },
-    });
-    types.push(kind("tube", mesh, collider, [0.8, 1.2], [0.9, 1.1], plastic));
+    collider
+        .push((Transform::new(turn.rotation, Vec3::new(-0.075, 0.0, 0.0)), Shape::cylinder(0.009, 0.005)?));
+    types.push(kind("tube", mesh, collider, [0.8, 1.2], [0.9, 1.1], plastic)?);
 
     // A ball (isotropic only).
     let mesh = icosphere(0.035, 3)?;
     types.push(kind(
         "ball",
         mesh,
-        Collider::single(ConvexShape::Sphere { radius: 0.035 }),
+        vec![at(Vec3::ZERO, Shape::sphere(0.035)?)],
         [0.7, 1.2],
         [1.0, 1.0],
         plastic,
-    ));
+    )?);
 
     // A soap bar: a rounded box.
     let (mesh, collider) = rounded_box(Vec3::new(0.045, 0.03, 0.0125), 0.008)?;
-    types.push(kind("soap_bar", mesh, collider, [0.85, 1.15], [0.9, 1.1], [0.5, 0.95]));
+    types.push(kind("soap_bar", mesh, collider, [0.85, 1.15], [0.9, 1.1], [0.5, 0.95])?);
 
     // A pouch / sachet: a flat ellipsoid.
     let mesh = ellipsoid(Vec3::new(0.06, 0.045, 0.009), 3)?;
     let (_, collider) = convex(&ellipsoid(Vec3::new(0.06, 0.045, 0.009), 1)?.vertices)?;
-    types.push(kind("pouch", mesh, collider, [0.8, 1.2], [0.85, 1.15], plastic));
+    types.push(kind("pouch", mesh, collider, [0.8, 1.2], [0.85, 1.15], plastic)?);
 
     // A paper cup (tapered, open) and a mug (straight, open, with a handle).
-    let (mesh, collider) = open_cup(0.027, 0.04, 0.09, 0.003);
-    types.push(kind("cup", mesh, collider, [0.85, 1.15], [0.95, 1.05], [0.5, 0.95]));
-    let (mut mesh, mut collider) = open_cup(0.04, 0.04, 0.095, 0.005);
+    let (mesh, collider) = open_cup(0.027, 0.04, 0.09, 0.003)?;
+    types.push(kind("cup", mesh, collider, [0.85, 1.15], [0.95, 1.05], [0.5, 0.95])?);
+    let (mut mesh, mut collider) = open_cup(0.04, 0.04, 0.095, 0.005)?;
     let (handle_mesh, handle) = boxes(&[
         (Vec3::new(0.012, 0.006, 0.004), Vec3::new(0.05, 0.0, 0.03)),
         (Vec3::new(0.004, 0.006, 0.034), Vec3::new(0.058, 0.0, 0.0)),
         (Vec3::new(0.012, 0.006, 0.004), Vec3::new(0.05, 0.0, -0.03)),
     ])?;
     mesh.append(&handle_mesh);
-    collider.parts.extend(handle.parts);
-    types.push(kind("mug", mesh, collider, [0.85, 1.15], [0.95, 1.05], [0.3, 0.9]));
+    collider.extend(handle);
+    types.push(kind("mug", mesh, collider, [0.85, 1.15], [0.95, 1.05], [0.3, 0.9])?);
 
     // A blister pack: a card with four bubbles.
     let card_half = Vec3::new(0.05, 0.035, 0.00125);
     let (mut mesh, mut collider) = boxes(&[(card_half, Vec3::ZERO)])?;
     for (x, y) in [(-0.022, -0.015), (0.022, -0.015), (-0.022, 0.015), (0.022, 0.015)] {
         let profile = dome_profile(0.011, 0.008, 0.0);
-        let at = Transform::from_translation(Vec3::new(x, y, card_half.z));
-        mesh.append(&revolve(&profile, SEGMENTS).transformed(&at));
-        let points = revolved_points(&profile).into_iter().map(|p| at.apply_point(p)).collect();
-        collider.parts.push(hull_part(points));
+        let place = Transform::from_translation(Vec3::new(x, y, card_half.z));
+        mesh.append(&revolve(&profile, SEGMENTS).transformed(&place));
+        let points: Vec<Vec3> = revolved_points(&profile).into_iter().map(|p| place.apply_point(p)).collect();
+        collider.push(hull_part(&points)?);
     }
-    types.push(kind("blister_pack", mesh, collider, [0.85, 1.2], [0.9, 1.1], [0.4, 0.9]));
+    types.push(kind("blister_pack", mesh, collider, [0.85, 1.2], [0.9, 1.1], [0.4, 0.9])?);
 
     // Brackets, a U channel and a tray (concave compounds of boxes).
     let t = 0.002;
@@ -311,7 +313,7 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     ];
     for (name, pieces) in shapes {
         let (mesh, collider) = boxes(&pieces)?;
-        types.push(kind(name, mesh, collider, [0.85, 1.2], [0.9, 1.1], [0.3, 0.85]));
+        types.push(kind(name, mesh, collider, [0.85, 1.2], [0.9, 1.1], [0.3, 0.85])?);
     }
     Ok(types)
 }

@@ -6,8 +6,9 @@
 //! Meshes are used in metres as stored, moved so their bounding box is centred on the
 //! local origin, and scaled per instance by 0.9–1.1 isotropically (0.95–1.05 per axis).
 
-use super::{Collider, ColliderPart, ConvexShape, ObjectType, ScaleRange};
-use crate::geom::{convex_hull, load_mesh, mesh_io::MeshFormat, Transform};
+use super::{ObjectType, ScaleRange};
+use crate::geom::{load_mesh, mesh_io::MeshFormat, Transform};
+use crate::sim::Shape;
 use crate::{Error, Result};
 use std::path::Path;
 use std::sync::Arc;
@@ -35,17 +36,17 @@ fn user_type(path: &Path) -> Result<ObjectType> {
     let centre = Transform::from_translation(-file.mesh.aabb().center());
     let mut parts = Vec::new();
     for part in &file.parts {
-        let hull = convex_hull(&part.mesh.vertices).map_err(|e| {
+        let points: Vec<_> = part.mesh.vertices.iter().map(|&p| centre.apply_point(p)).collect();
+        let hull = Shape::convex_hull(&points).map_err(|e| {
             Error::format(path, format!("group {:?} has no convex hull for the physics: {e}", part.name))
         })?;
-        let points = hull.vertices.iter().map(|&p| centre.apply_point(p)).collect();
-        parts.push(ColliderPart { pose: Transform::IDENTITY, shape: ConvexShape::Hull { points } });
+        parts.push((Transform::IDENTITY, hull));
     }
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     Ok(ObjectType {
         name,
         render_mesh: Arc::new(file.mesh.transformed(&centre)),
-        collider: Collider { parts },
+        shape: Arc::new(Shape::compound(parts)?),
         scale: ScaleRange { isotropic: [0.9, 1.1], anisotropic: [0.95, 1.05] },
         albedo: [0.3, 0.9],
     })
