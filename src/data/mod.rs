@@ -4,17 +4,21 @@
 
 pub mod catalogue;
 pub mod coco;
+mod config;
 mod contours;
 mod depth_code;
 pub mod folder;
 mod meta;
 pub mod preview;
+pub mod scene;
 pub mod seeds;
 pub mod visibility;
 
 pub use catalogue::{Catalogue, ObjectInstance, ObjectType};
+pub use config::GeneratorConfig;
 pub use contours::contours_from_labels;
 pub use depth_code::{decode_depth, encode_depth};
 pub use folder::{read_scene, scene_dir, write_scene, Scene};
 pub use meta::{ObjectMeta, PoseMeta, SceneKind, SceneMeta};
+pub use scene::{mix_seed, SceneGenerator, StageTimes};
 pub use visibility::{GraspRule, Visibility};

@@ -1,0 +1,122 @@
+//! [`GeneratorConfig`]: every setting of scene generation, recorded in `dataset.json`.
+
+use super::{GraspRule, SceneKind};
+use crate::stereo::{Projector, RenderSettings, StereoRig};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// The settings of scene generation. Everything random in a scene comes from its seed;
+/// everything else from here.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GeneratorConfig {
+    /// Image width, pixels.
+    pub width: usize,
+    /// Image height, pixels.
+    pub height: usize,
+    /// Horizontal field of view, degrees.
+    pub hfov_deg: f64,
+    /// Stereo baseline, metres.
+    pub baseline_m: f64,
+    /// Height of the cameras above the bin's floor top, metres (looking straight down).
+    pub camera_height_m: f64,
+    /// Multi- or mono-object scenes.
+    pub kind: SceneKind,
+    /// Object count range `[min, max]`, drawn uniformly per scene.
+    pub objects: [usize; 2],
+    /// Folder of user meshes added to the catalogue, if any.
+    pub mesh_dir: Option<PathBuf>,
+    /// Millimetres per depth code in `depth.png` and `depth_gt.png`.
+    pub depth_scale_mm: f64,
+    /// When an instance counts as graspable.
+    pub grasp: GraspRule,
+    /// Interior size of the bin (x, y), metres.
+    pub bin_inner_m: [f64; 2],
+    /// Bin wall height, metres.
+    pub bin_wall_height_m: f64,
+    /// Density of every object, kg/m³.
+    pub density_kg_m3: f64,
+    /// Friction coefficient of the objects.
+    pub friction: f64,
+    /// Restitution of the objects.
+    pub restitution: f64,
+    /// Seconds between two releases.
+    pub release_interval_s: f64,
+    /// Simulated seconds allowed after the last release for the pile to rest.
+    pub settle_limit_s: f64,
+    /// IR rendering and sensor settings (the seed is replaced per scene).
+    pub render: RenderSettings,
+    /// The dot projector (its pattern is the same in every scene, like a real sensor's).
+    pub projector: Projector,
+    /// SGM aggregation paths: 4, 8 or 16.
+    pub sgm_paths: u32,
+}
+
+impl Default for GeneratorConfig {
+    /// 640×480, 45° field of view, 10 cm baseline 1 m above a 0.5 × 0.4 m bin, multi-object
+    /// scenes of 10 to 30 objects, depth codes of 0.1 mm, the default grasp rule.
+    fn default() -> Self {
+        let rig = StereoRig::default();
+        GeneratorConfig {
+            width: 640,
+            height: 480,
+            hfov_deg: 45.0,
+            baseline_m: 0.1,
+            camera_height_m: 1.0,
+            kind: SceneKind::Multi,
+            objects: [10, 30],
+            mesh_dir: None,
+            depth_scale_mm: 0.1,
+            grasp: GraspRule::default(),
+            bin_inner_m: [0.5, 0.4],
+            bin_wall_height_m: 0.2,
+            density_kg_m3: 500.0,
+            friction: 0.5,
+            restitution: 0.1,
+            release_interval_s: 0.15,
+            settle_limit_s: 6.0,
+            render: RenderSettings::default(),
+            projector: rig.projector,
+            sgm_paths: 8,
+        }
+    }
+}
+
+impl GeneratorConfig {
+    /// Errors naming the first setting out of its domain.
+    pub fn validate(&self) -> Result<()> {
+        if self.width < 16 || self.height < 16 || self.width > 8192 || self.height > 8192 {
+            return Err(Error::invalid(
+                "image size",
+                format!("{}x{} is not in 16..=8192", self.width, self.height),
+            ));
+        }
+        let [lo, hi] = self.objects;
+        if lo == 0 || lo > hi || hi > 500 {
+            return Err(Error::invalid("objects", format!("[{lo}, {hi}] is not a range within 1..=500")));
+        }
+        if !(self.depth_scale_mm > 0.0 && self.depth_scale_mm.is_finite()) {
+            return Err(Error::invalid("depth_scale_mm", format!("{} must be > 0", self.depth_scale_mm)));
+        }
+        if !matches!(self.sgm_paths, 4 | 8 | 16) {
+            return Err(Error::invalid("sgm_paths", format!("{} is not 4, 8 or 16", self.sgm_paths)));
+        }
+        let g = &self.grasp;
+        if !(0.0..=1.0).contains(&g.min_visible_fraction) || !(0.0..=1.0).contains(&g.min_area_fraction) {
+            return Err(Error::invalid("grasp rule", "fractions must be in [0, 1]"));
+        }
+        for (what, v) in [
+            ("camera_height_m", self.camera_height_m),
+            ("baseline_m", self.baseline_m),
+            ("density_kg_m3", self.density_kg_m3),
+            ("bin_wall_height_m", self.bin_wall_height_m),
+            ("bin_inner_m x", self.bin_inner_m[0]),
+            ("bin_inner_m y", self.bin_inner_m[1]),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(what, format!("{v} must be finite and > 0")));
+            }
+        }
+        Ok(())
+    }
+}
