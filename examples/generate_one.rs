@@ -9,7 +9,7 @@ fn main() -> pileseg::Result<()> {
         [w, h, n, s] => (*w, *h, *n, *s as u64),
         _ => (640, 480, 30, 1),
     };
-    let config = GeneratorConfig { width: w, height: h, objects: [n, n], ..GeneratorConfig::default() };
+    let config = GeneratorConfig { objects: [n, n], ..GeneratorConfig::with_size(w, h) };
     let generator = SceneGenerator::new(&config)?;
     let start = std::time::Instant::now();
     let (scene, times) = generator.generate(seed)?;

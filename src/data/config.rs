@@ -83,6 +83,15 @@ impl Default for GeneratorConfig {
 }
 
 impl GeneratorConfig {
+    /// The defaults at another image size, with the projector's pattern resolution scaled
+    /// to keep the same dots per image pixel (twice the image size in each direction).
+    pub fn with_size(width: usize, height: usize) -> GeneratorConfig {
+        let mut config = GeneratorConfig { width, height, ..GeneratorConfig::default() };
+        config.projector.pattern_width = 2 * width;
+        config.projector.pattern_height = 2 * height;
+        config
+    }
+
     /// Errors naming the first setting out of its domain.
     pub fn validate(&self) -> Result<()> {
         if self.width < 16 || self.height < 16 || self.width > 8192 || self.height > 8192 {
