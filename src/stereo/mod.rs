@@ -1,11 +1,14 @@
 //! Active stereo: cameras, the rig and its dot projector, the BVH ray tracer, scenes of
-//! mesh instances, and the IR renderer (exact depth and labels for the reference camera).
+//! mesh instances, and the IR renderer (exact depth and labels for the reference camera);
+//! semi-global matching of rectified pairs and PFM disparity files.
 
 pub mod bench_scene;
 pub mod bvh;
 pub mod camera;
+pub mod pfm;
 pub mod render;
 pub mod scene;
+pub mod sgm;
 
 pub use camera::{
     depth_from_disparity, disparity_from_depth, looking_down, Camera, Intrinsics, Projector, StereoRig,
