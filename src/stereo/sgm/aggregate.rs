@@ -13,12 +13,14 @@
 //! with `L_r(p, d) = C(p, d)` where the path enters the image, `P2'(p, r) =
 //! max(P1 + 1, P2 · g / (g + |I(p) - I(p - r)|))` (see [`SgmParams::p2_table`]) and
 //! `S(p, d) = Σ_r L_r(p, d)` the sum over all paths. Subtracting the previous minimum
-//! keeps `L_r ≤ C + P2'`, so everything fits `u16` (`255 + 1024` per path, 16 paths).
+//! keeps `0 ≤ L_r ≤ C + P2'`, and `SgmParams` requires the largest cost plus `P2` to be at
+//! most 255, so `L_r` is exact in a byte (32 disparities per 256-bit vector) and `S` in
+//! `u16` (16 paths of 255).
 //!
 //! The paths are run in two sweeps over the image: the forward sweep (top to bottom,
 //! left to right) carries every direction with `dy > 0` or `dy = 0, dx > 0`, the backward
 //! sweep (bottom to top, right to left) the opposite ones. Each sweep keeps only the last
-//! `dy + 1` rows of `L_r` per direction. The two sweeps run in parallel: in a first phase
+//! `max dy + 1` rows of `L_r` for its directions. The two sweeps run in parallel: in a first phase
 //! the forward sweep covers the top half and the backward sweep the bottom half, each
 //! storing its row sums; in the second phase each sweep crosses into the other half, adds
 //! the stored sums of the other sweep and hands the complete rows of `S` on. Only one
@@ -53,155 +55,198 @@ pub fn sweep_directions(paths: Paths) -> Vec<Direction> {
     dirs
 }
 
-/// Larger than any real `L_r` (at most `255 + 1024`), and `BIG + P1` does not overflow:
-/// the value of the two padding disparities `-1` and `num_disp` around each pixel.
-const BIG: u16 = 0x4000;
+/// Disparities handled per vector step. Rows of costs and of `S` hold
+/// [`disparity_stride`] values per pixel (`num_disp` rounded up to a multiple of this);
+/// the padding lanes hold `BIG` in `L_r` and are never selected.
+pub const LANES: usize = 32;
 
-/// One step of the recurrence for one pixel and one direction. `prev` holds
-/// `L_r(p - r, ·)` between two `BIG` pads (`num_disp + 2` values), `prev_min` its minimum;
-/// writes `L_r(p, ·)` into `out[1..=num_disp]`, adds it to `sum`, returns its minimum.
+/// Values per pixel in cost rows and `S` rows: `num_disp` rounded up to [`LANES`].
+pub fn disparity_stride(num_disp: usize) -> usize {
+    num_disp.div_ceil(LANES) * LANES
+}
+
+/// At most this many directions per sweep (16 paths).
+const MAX_DIRS: usize = 8;
+
+/// The value of the padding disparities around each pixel (index `-1`, and `num_disp` up
+/// to the stride): never below a real `L_r`, and `BIG + P1` saturates to `BIG`, so it
+/// never wins the minimum over a real value.
+const BIG: u8 = u8::MAX;
+
+type Lane = [u8; LANES];
+
 #[inline(always)]
-fn path_step(
-    prev: &[u16],
-    prev_min: u16,
+fn lane(values: &[u8], at: usize) -> Lane {
+    values[at..at + LANES].try_into().expect("a lane is LANES values")
+}
+
+/// The recurrence for one pixel and every direction of a sweep, `LANES` disparities at a
+/// time. For direction `j`: `prev[j]` holds `L_r(p - r_j, ·)` between pads (`stride + 2`
+/// values; an all-zero row where the path enters the image, which makes `L_r = C`),
+/// `prev_min[j]` its minimum, `p2[j]` the adapted `P2'`. Writes `L_r(p, ·)` of direction
+/// `j` into `out[j * (stride + 2) + 1..][..stride]`, `base + Σ_j L_r(p, ·)` into `sum`
+/// (`base` = 0 if `None`) and each direction's minimum into `new_min`. `keep` and `pad`
+/// (one lane mask each per disparity) force the padding disparities to `BIG`.
+#[allow(clippy::too_many_arguments, reason = "the hot kernel takes plain slices, not a struct")]
+#[inline(always)]
+fn scan_pixel(
+    prev: &[&[u8]],
+    prev_min: &[u8],
+    p2: &[u8],
+    p1: u8,
     cost: &[u8],
-    p1: u16,
-    p2: u16,
-    out: &mut [u16],
+    (keep, pad): (&[u8], &[u8]),
+    base: Option<&[u16]>,
+    out: &mut [u8],
     sum: &mut [u16],
-) -> u16 {
-    let n = cost.len();
-    let (below, same, above) = (&prev[..n], &prev[1..n + 1], &prev[2..n + 2]);
-    let (out, sum) = (&mut out[1..n + 1], &mut sum[..n]);
-    let jump = prev_min + p2;
-    let mut new_min = u16::MAX;
-    for d in 0..n {
-        let best = same[d].min(below[d] + p1).min(above[d] + p1).min(jump);
-        let value = cost[d] as u16 + best - prev_min;
-        out[d] = value;
-        sum[d] += value;
-        new_min = new_min.min(value);
+    new_min: &mut [u8],
+) {
+    let stride = sum.len();
+    let segment = stride + 2;
+    let mut mins = [[u8::MAX; LANES]; MAX_DIRS];
+    for c in (0..stride).step_by(LANES) {
+        let (cost_c, keep_c, pad_c) = (lane(cost, c), lane(keep, c), lane(pad, c));
+        let mut acc: [u16; LANES] = match base {
+            Some(b) => b[c..c + LANES].try_into().expect("a lane is LANES values"),
+            None => [0; LANES],
+        };
+        for (j, (&prev_j, min_j)) in prev.iter().zip(mins.iter_mut()).enumerate() {
+            let (below, same, above) = (lane(prev_j, c), lane(prev_j, c + 1), lane(prev_j, c + 2));
+            let (pm, jump) = (prev_min[j], prev_min[j] + p2[j]);
+            let mut value = [0u8; LANES];
+            for l in 0..LANES {
+                let best =
+                    same[l].min(below[l].saturating_add(p1)).min(above[l].saturating_add(p1)).min(jump);
+                value[l] = ((cost_c[l] + (best - pm)) & keep_c[l]) | pad_c[l];
+                acc[l] += value[l] as u16;
+                min_j[l] = min_j[l].min(value[l]);
+            }
+            out[j * segment + 1 + c..][..LANES].copy_from_slice(&value);
+        }
+        sum[c..c + LANES].copy_from_slice(&acc);
     }
-    new_min
-}
-
-/// The first pixel of a path: `L_r(p, ·) = C(p, ·)`.
-#[inline(always)]
-fn path_start(cost: &[u8], out: &mut [u16], sum: &mut [u16]) -> u16 {
-    let n = cost.len();
-    let (out, sum) = (&mut out[1..n + 1], &mut sum[..n]);
-    let mut new_min = u16::MAX;
-    for d in 0..n {
-        let value = cost[d] as u16;
-        out[d] = value;
-        sum[d] += value;
-        new_min = new_min.min(value);
+    for (m, lanes) in new_min.iter_mut().zip(&mins) {
+        *m = lanes.iter().copied().min().unwrap_or(u8::MAX);
     }
-    new_min
 }
 
-/// The last `dy + 1` rows of `L_r` (and of its per-pixel minimum) for one direction.
-struct PathRows {
-    dir: Direction,
-    lr: Vec<Vec<u16>>,
-    min: Vec<Vec<u16>>,
-}
-
-/// The state of one sweep: its directions' recent rows and a cost-row buffer.
+/// The state of one sweep: the last rows of `L_r` for all its directions (a ring of
+/// `max dy + 1` slots, each `width × directions × (stride + 2)`, and their per-pixel
+/// minima), and a cost-row buffer.
 struct Sweep<'a> {
     volume: &'a CostVolume,
     image: &'a Raster<u8>,
     backward: bool,
-    p1: u16,
-    p2_table: [u16; 256],
-    paths: Vec<PathRows>,
+    p1: u8,
+    p2_table: [u8; 256],
+    dirs: Vec<Direction>,
+    stride: usize,
+    lr: Vec<Vec<u8>>,
+    min: Vec<Vec<u8>>,
     costs: Vec<u8>,
+    zero: Vec<u8>,
+    keep: Vec<u8>,
+    pad: Vec<u8>,
 }
 
 impl<'a> Sweep<'a> {
     fn new(volume: &'a CostVolume, image: &'a Raster<u8>, params: &SgmParams, backward: bool) -> Self {
         let (w, nd) = (volume.width(), volume.num_disp());
-        let paths = sweep_directions(params.paths)
-            .into_iter()
-            .map(|dir| {
-                let slots = dir.dy as usize + 1;
-                PathRows { dir, lr: vec![vec![BIG; w * (nd + 2)]; slots], min: vec![vec![0; w]; slots] }
-            })
-            .collect();
+        let stride = disparity_stride(nd);
+        let dirs = sweep_directions(params.paths);
+        let slots = dirs.iter().map(|d| d.dy as usize).max().unwrap_or(0) + 1;
+        let block = dirs.len() * (stride + 2);
         Sweep {
             volume,
             image,
             backward,
-            p1: params.p1,
-            p2_table: params.p2_table(),
-            paths,
-            costs: vec![0; w * nd],
+            // Both fit a byte: validated P1 < P2 <= 255 - largest cost.
+            p1: params.p1 as u8,
+            p2_table: params.p2_table().map(|p2| p2 as u8),
+            stride,
+            lr: vec![vec![BIG; w * block]; slots],
+            min: vec![vec![0; w * dirs.len()]; slots],
+            dirs,
+            costs: vec![0; w * stride],
+            zero: vec![0; stride + 2],
+            keep: (0..stride).map(|k| if k < nd { u8::MAX } else { 0 }).collect(),
+            pad: (0..stride).map(|k| if k < nd { 0 } else { BIG }).collect(),
         }
     }
 
-    /// Runs every direction of the sweep over sweep row `r` and adds `L_r` of each into
-    /// `sum` (`width × num_disp`, image column order).
-    fn scan_row(&mut self, r: usize, sum: &mut [u16]) {
-        let (w, nd) = (self.volume.width(), self.volume.num_disp());
-        let stride = nd + 2;
-        let (image, backward, p1) = (self.image, self.backward, self.p1);
-        // Image column and row of sweep column `i`, sweep row `r`.
-        let real = |i: usize, r: usize| if backward { (w - 1 - i, image.height - 1 - r) } else { (i, r) };
-        let (_, y) = real(0, r);
+    /// Runs every direction of the sweep over sweep row `r` and writes `base + Σ_r L_r`
+    /// (`base` = 0 if `None`) into `out`; both are `width × stride`, image column order.
+    fn scan_row(&mut self, r: usize, base: Option<&[u16]>, out: &mut [u16]) {
+        let (w, h, stride) = (self.image.width, self.image.height, self.stride);
+        let (ndirs, segment) = (self.dirs.len(), stride + 2);
+        let block = ndirs * segment;
+        let backward = self.backward;
+        let real_y = |r: usize| if backward { h - 1 - r } else { r };
+        let real_x = |i: usize| if backward { w - 1 - i } else { i };
+        let y = real_y(r);
         self.volume.row(y, &mut self.costs);
-        for path in &mut self.paths {
-            let Direction { dx, dy } = path.dir;
-            let slots = dy as usize + 1;
-            let cur = r % slots;
-            let has_prev_row = r >= dy as usize;
-            let prev = (r + slots - dy as usize) % slots;
-            for i in 0..w {
-                let (x, _) = real(i, r);
-                let cost = &self.costs[x * nd..(x + 1) * nd];
-                let acc = &mut sum[x * nd..(x + 1) * nd];
-                let pred = i as i64 - dx as i64;
-                if !has_prev_row || pred < 0 || pred >= w as i64 {
-                    let out = &mut path.lr[cur][i * stride..(i + 1) * stride];
-                    path.min[cur][i] = path_start(cost, out, acc);
+        let (image, p1, p2_table) = (self.image, self.p1, &self.p2_table);
+        let here = image.row(y);
+        let slots = self.lr.len();
+        let cur = r % slots;
+        // Per direction: (dx, predecessor slot, image row of the predecessors) when the
+        // predecessor row exists.
+        let geometry: Vec<Option<(i64, usize, &[u8])>> = self
+            .dirs
+            .iter()
+            .map(|d| {
+                let dy = d.dy as usize;
+                (r >= dy).then(|| (d.dx as i64, (r - dy) % slots, image.row(real_y(r - dy))))
+            })
+            .collect();
+        let (lr_before, lr_rest) = self.lr.split_at_mut(cur);
+        let (lr_cur, lr_after) = lr_rest.split_first_mut().expect("cur < slots");
+        let (min_before, min_rest) = self.min.split_at_mut(cur);
+        let (min_cur, min_after) = min_rest.split_first_mut().expect("cur < slots");
+        let masks = (&self.keep[..], &self.pad[..]);
+        for i in 0..w {
+            let x = real_x(i);
+            let (lr_done, lr_here) = lr_cur.split_at_mut(i * block);
+            let (min_done, min_here) = min_cur.split_at_mut(i * ndirs);
+            let mut prev: [&[u8]; MAX_DIRS] = [&self.zero; MAX_DIRS];
+            let mut prev_min = [0u8; MAX_DIRS];
+            let mut p2 = [0u8; MAX_DIRS];
+            for (j, geo) in geometry.iter().enumerate() {
+                let Some((dx, slot, pred_row)) = *geo else { continue };
+                let pred = i as i64 - dx;
+                if pred < 0 || pred >= w as i64 {
                     continue;
                 }
                 let pred = pred as usize;
-                let (px, py) = real(pred, r - dy as usize);
-                let step = image.get(x, y).abs_diff(*image.get(px, py));
-                let p2 = self.p2_table[step as usize];
-                let prev_min = path.min[prev][pred];
-                let new_min = if dy == 0 {
-                    // Same row: the predecessor (pred < i) was written earlier in this loop.
-                    let (before, after) = path.lr[cur].split_at_mut(i * stride);
-                    let prev_lr = &before[pred * stride..(pred + 1) * stride];
-                    path_step(prev_lr, prev_min, cost, p1, p2, &mut after[..stride], acc)
-                } else {
-                    let (prev_row, cur_row) = two_rows(&mut path.lr, prev, cur);
-                    let prev_lr = &prev_row[pred * stride..(pred + 1) * stride];
-                    let out = &mut cur_row[i * stride..(i + 1) * stride];
-                    path_step(prev_lr, prev_min, cost, p1, p2, out, acc)
+                let (lr_src, min_src): (&[u8], &[u8]) = match slot.cmp(&cur) {
+                    std::cmp::Ordering::Equal => (lr_done, min_done),
+                    std::cmp::Ordering::Less => (&lr_before[slot], &min_before[slot]),
+                    std::cmp::Ordering::Greater => (&lr_after[slot - cur - 1], &min_after[slot - cur - 1]),
                 };
-                path.min[cur][i] = new_min;
+                prev[j] = &lr_src[pred * block + j * segment..][..segment];
+                prev_min[j] = min_src[pred * ndirs + j];
+                p2[j] = p2_table[here[x].abs_diff(pred_row[real_x(pred)]) as usize];
             }
+            scan_pixel(
+                &prev[..ndirs],
+                &prev_min,
+                &p2,
+                p1,
+                &self.costs[x * stride..][..stride],
+                masks,
+                base.map(|b| &b[x * stride..][..stride]),
+                &mut lr_here[..block],
+                &mut out[x * stride..][..stride],
+                &mut min_here[..ndirs],
+            );
         }
-    }
-}
-
-/// Shared access to ring slot `a` and mutable access to slot `b` (`a != b`).
-fn two_rows(rows: &mut [Vec<u16>], a: usize, b: usize) -> (&[u16], &mut [u16]) {
-    debug_assert_ne!(a, b);
-    if a < b {
-        let (lo, hi) = rows.split_at_mut(b);
-        (&lo[a], &mut hi[0])
-    } else {
-        let (lo, hi) = rows.split_at_mut(a);
-        (&hi[0], &mut lo[b])
     }
 }
 
 /// Aggregates the costs of `volume` along the paths of `params` and calls
 /// `finish(y, s_row, &mut rows[y])` once per image row with the complete `S` of that row
-/// (`width × num_disp`, disparity index fastest). `image` is the left (reference) image
+/// (`width × disparity_stride(num_disp)`, disparity index fastest; the padding values past
+/// `num_disp` are meaningless). `image` is the left (reference) image
 /// that `P2'` adapts to; `rows.len()` must be the image height. Runs the two sweeps on
 /// two rayon tasks; the output does not depend on the thread count.
 pub fn aggregate_rows<R: Send>(
@@ -211,12 +256,12 @@ pub fn aggregate_rows<R: Send>(
     rows: &mut [R],
     finish: impl Fn(usize, &[u16], &mut R) + Sync,
 ) {
-    let (w, h, nd) = (image.width, image.height, volume.num_disp());
+    let (w, h) = (image.width, image.height);
     debug_assert_eq!(rows.len(), h);
     if w == 0 || h == 0 {
         return;
     }
-    let row_len = w * nd;
+    let row_len = w * disparity_stride(volume.num_disp());
     let mid = h / 2;
     let mut partial = vec![0u16; h * row_len];
     let (partial_top, partial_bottom) = partial.split_at_mut(mid * row_len);
@@ -226,12 +271,12 @@ pub fn aggregate_rows<R: Send>(
     rayon::join(
         || {
             for (y, sum) in partial_top.chunks_exact_mut(row_len).enumerate() {
-                forward.scan_row(y, sum);
+                forward.scan_row(y, None, sum);
             }
         },
         || {
             for (offset, sum) in partial_bottom.chunks_exact_mut(row_len).enumerate().rev() {
-                backward.scan_row(h - 1 - (mid + offset), sum);
+                backward.scan_row(h - 1 - (mid + offset), None, sum);
             }
         },
     );
@@ -241,17 +286,21 @@ pub fn aggregate_rows<R: Send>(
     let finish = &finish;
     rayon::join(
         || {
+            let mut sum = vec![0u16; row_len];
             for (offset, out) in rows_bottom.iter_mut().enumerate() {
                 let y = mid + offset;
-                let mut sum = partial_bottom[offset * row_len..(offset + 1) * row_len].to_vec();
-                forward.scan_row(y, &mut sum);
+                forward.scan_row(
+                    y,
+                    Some(&partial_bottom[offset * row_len..(offset + 1) * row_len]),
+                    &mut sum,
+                );
                 finish(y, &sum, out);
             }
         },
         || {
+            let mut sum = vec![0u16; row_len];
             for (y, out) in rows_top.iter_mut().enumerate().rev() {
-                let mut sum = partial_top[y * row_len..(y + 1) * row_len].to_vec();
-                backward.scan_row(h - 1 - y, &mut sum);
+                backward.scan_row(h - 1 - y, Some(&partial_top[y * row_len..(y + 1) * row_len]), &mut sum);
                 finish(y, &sum, out);
             }
         },

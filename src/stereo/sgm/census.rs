@@ -43,6 +43,33 @@ pub fn census_transform(image: &Raster<u8>, window_width: usize, window_height: 
     codes
 }
 
+/// The grey-level range (max − min) of each pixel's `window_width × window_height`
+/// window (clipped at the border): 0 where the window is flat, which census cannot match.
+pub fn window_range(image: &Raster<u8>, window_width: usize, window_height: usize) -> Raster<u8> {
+    let (w, h) = image.size();
+    let (rx, ry) = (window_width / 2, window_height / 2);
+    let mut low = Raster::filled(w, h, 0u8);
+    let mut high = low.clone();
+    for y in 0..h {
+        let row = image.row(y);
+        for x in 0..w {
+            let span = &row[x.saturating_sub(rx)..(x + rx + 1).min(w)];
+            *low.get_mut(x, y) = span.iter().copied().min().unwrap_or(0);
+            *high.get_mut(x, y) = span.iter().copied().max().unwrap_or(0);
+        }
+    }
+    let mut range = Raster::filled(w, h, 0u8);
+    for y in 0..h {
+        let rows = y.saturating_sub(ry)..(y + ry + 1).min(h);
+        for x in 0..w {
+            let lo = rows.clone().map(|yy| *low.get(x, yy)).min().unwrap_or(0);
+            let hi = rows.clone().map(|yy| *high.get(x, yy)).max().unwrap_or(0);
+            *range.get_mut(x, y) = hi - lo;
+        }
+    }
+    range
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,6 +91,23 @@ mod tests {
                     }
                 }
                 assert_eq!(*codes.get(x as usize, y as usize), expected, "({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
+    fn window_range_is_max_minus_min() {
+        let data: Vec<u8> = (0..6 * 5).map(|i| ((i * 41 + 5) % 29) as u8).collect();
+        let image = Raster::from_vec(6, 5, data).unwrap();
+        let range = window_range(&image, 3, 5);
+        for y in 0..5usize {
+            for x in 0..6usize {
+                let window: Vec<u8> = (y.saturating_sub(2)..(y + 3).min(5))
+                    .flat_map(|yy| (x.saturating_sub(1)..(x + 2).min(6)).map(move |xx| (xx, yy)))
+                    .map(|(xx, yy)| *image.get(xx, yy))
+                    .collect();
+                let expected = window.iter().max().unwrap() - window.iter().min().unwrap();
+                assert_eq!(*range.get(x, y), expected);
             }
         }
     }

@@ -1,7 +1,9 @@
 //! Pixel matching costs, one image row at a time: the Hamming distance between census
 //! codes plus, optionally, the Birchfield–Tomasi intensity dissimilarity. Costs are `u8`;
-//! a row of costs is `width × num_disp` values, disparity index fastest.
+//! a row of costs is `width × stride` values (`stride` = `num_disp` rounded up to the
+//! aggregation's vector width), disparity index fastest.
 
+use super::aggregate::disparity_stride;
 use super::census::census_transform;
 use super::params::SgmParams;
 use crate::Raster;
@@ -10,6 +12,7 @@ use crate::Raster;
 pub struct CostVolume {
     width: usize,
     num_disp: usize,
+    stride: usize,
     min_disp: i32,
     bt_weight: u16,
     invalid_cost: u8,
@@ -76,10 +79,11 @@ impl CostVolume {
         } else {
             (None, None)
         };
-        let invalid_cost = (params.census_bits() as u16 + BT_CAP * bt_weight / 16).min(255) as u8;
+        let invalid_cost = params.max_cost();
         CostVolume {
             width: w,
             num_disp: params.num_disp,
+            stride: disparity_stride(params.num_disp),
             min_disp: params.min_disp,
             bt_weight,
             invalid_cost,
@@ -100,6 +104,12 @@ impl CostVolume {
         self.num_disp
     }
 
+    /// Values per pixel in a cost row: `num_disp` rounded up; the padding holds
+    /// [`Self::invalid_cost`].
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
     /// The cost given to disparities that point outside the right image (the largest
     /// cost a real match can have).
     pub fn invalid_cost(&self) -> u8 {
@@ -115,15 +125,15 @@ impl CostVolume {
         first..end.max(first)
     }
 
-    /// Writes the costs of image row `y` into `out` (`width × num_disp`, disparity index
-    /// fastest): `out[x * num_disp + k]` is the cost of left pixel `x` at disparity
+    /// Writes the costs of image row `y` into `out` (`width × stride`, disparity index
+    /// fastest): `out[x * stride + k]` is the cost of left pixel `x` at disparity
     /// `min_disp + k`.
     pub fn row(&self, y: usize, out: &mut [u8]) {
-        let (w, nd) = (self.width, self.num_disp);
-        debug_assert_eq!(out.len(), w * nd);
+        let (w, stride) = (self.width, self.stride);
+        debug_assert_eq!(out.len(), w * stride);
         let left = self.left_codes.row(y);
         let right = self.right_codes_reversed.row(y);
-        for (x, costs) in out.chunks_exact_mut(nd).enumerate() {
+        for (x, costs) in out.chunks_exact_mut(stride).enumerate() {
             let valid = self.valid_range(x);
             costs.fill(self.invalid_cost);
             if valid.is_empty() {
@@ -176,7 +186,8 @@ mod tests {
             SgmParams { min_disp: -2, num_disp: 6, census_width: 3, census_height: 3, ..Default::default() };
         let volume = CostVolume::new(&left, &right, &params);
         let (cl, cr) = (census_transform(&left, 3, 3), census_transform(&right, 3, 3));
-        let mut out = vec![0u8; 12 * 6];
+        let stride = volume.stride();
+        let mut out = vec![0u8; 12 * stride];
         for y in 0..4 {
             volume.row(y, &mut out);
             for x in 0..12 {
@@ -187,7 +198,7 @@ mod tests {
                     } else {
                         8
                     };
-                    assert_eq!(out[x * 6 + k], expected, "x {x} y {y} k {k}");
+                    assert_eq!(out[x * stride + k], expected, "x {x} y {y} k {k}");
                 }
             }
         }
@@ -200,7 +211,8 @@ mod tests {
             SgmParams { min_disp: 1, num_disp: 4, census_width: 3, census_height: 3, ..Default::default() };
         let with_bt = SgmParams { bt_weight: 8, ..base.clone() };
         let (plain, bt) = (CostVolume::new(&left, &right, &base), CostVolume::new(&left, &right, &with_bt));
-        let (mut a, mut b) = (vec![0u8; 48], vec![0u8; 48]);
+        let stride = plain.stride();
+        let (mut a, mut b) = (vec![0u8; 12 * stride], vec![0u8; 12 * stride]);
         let interval = |img: &Raster<u8>, x: usize, y: usize| {
             let at = |x: i64| *img.get(x.clamp(0, 11) as usize, y) as f64;
             let (c, m, p) = (
@@ -217,14 +229,14 @@ mod tests {
                 for k in 0..4 {
                     let xr = x as i64 - 1 - k as i64;
                     if xr < 0 {
-                        assert_eq!(b[x * 4 + k] as u16, 8 + 64 * 8 / 16);
+                        assert_eq!(b[x * stride + k] as u16, 8 + 64 * 8 / 16);
                         continue;
                     }
                     let (lv, ll, lh) = interval(&left, x, y);
                     let (rv, rl, rh) = interval(&right, xr as usize, y);
                     let d = (lv - rh).max(rl - lv).max(0.0).min((rv - lh).max(ll - rv).max(0.0));
                     let term = (d.floor() as u16).min(64) * 8 / 16;
-                    assert_eq!(b[x * 4 + k] as u16, a[x * 4 + k] as u16 + term, "x {x} k {k}");
+                    assert_eq!(b[x * stride + k] as u16, a[x * stride + k] as u16 + term, "x {x} k {k}");
                 }
             }
         }

@@ -1,18 +1,21 @@
 //! [`match_pair`]: the whole semi-global matcher, stage after stage.
 
 use super::aggregate::aggregate_rows;
+use super::census::window_range;
 use super::check::left_right_check;
 use super::cost::CostVolume;
 use super::filter::{median3x3, remove_speckles};
 use super::params::SgmParams;
 use super::select::{select_row, RowDisparity, Selection};
+use super::subpixel::refine_subpixel;
 use crate::{Error, Raster, Result};
 
 /// The left and right disparity maps straight out of selection (before any check or
 /// filter), pixels, infinite = invalid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RawDisparities {
-    /// Left (reference) disparities, sub-pixel if asked, after the uniqueness test.
+    /// Left (reference) disparities, sub-pixel if asked, after the texture and
+    /// uniqueness tests.
     pub left: Raster<f32>,
     /// Right-image disparities from the same aggregated costs (integer).
     pub right: Raster<f32>,
@@ -32,8 +35,8 @@ fn check_inputs(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Re
     Ok(())
 }
 
-/// Census costs, path aggregation and selection (WTA, uniqueness, sub-pixel) for a
-/// rectified pair of 8-bit grey images of the same size.
+/// Census costs, path aggregation, selection (WTA, texture and uniqueness tests) and
+/// sub-pixel refinement for a rectified pair of 8-bit grey images of the same size.
 pub fn match_raw(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Result<RawDisparities> {
     check_inputs(left, right, params)?;
     let (w, h) = left.size();
@@ -41,19 +44,25 @@ pub fn match_raw(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> R
     let sel = Selection {
         width: w,
         num_disp: params.num_disp,
+        stride: volume.stride(),
         min_disp: params.min_disp,
         uniqueness_ratio: params.uniqueness_ratio,
-        subpixel: params.subpixel,
+        subpixel: params.subpixel && params.subpixel_window == 0,
+        min_texture: params.min_texture,
     };
+    let texture = window_range(left, params.census_width, params.census_height);
     let mut rows = vec![RowDisparity::default(); h];
-    aggregate_rows(&volume, left, params, &mut rows, |_, s_row, out| {
-        select_row(s_row, &sel, |x| volume.valid_range(x), out)
+    aggregate_rows(&volume, left, params, &mut rows, |y, s_row, out| {
+        select_row(s_row, &sel, |x| volume.valid_range(x), texture.row(y), out)
     });
     let mut left_map = Raster::filled(w, h, f32::INFINITY);
     let mut right_map = left_map.clone();
     for (y, row) in rows.iter().enumerate() {
         left_map.data[y * w..(y + 1) * w].copy_from_slice(&row.left);
         right_map.data[y * w..(y + 1) * w].copy_from_slice(&row.right);
+    }
+    if params.subpixel && params.subpixel_window > 0 {
+        refine_subpixel(left, right, &mut left_map, params.subpixel_window);
     }
     Ok(RawDisparities { left: left_map, right: right_map })
 }

@@ -1,7 +1,8 @@
 //! Semi-global matching (Hirschmüller, PAMI 2008), one file per stage:
 //! [`census`] → [`cost`] (Hamming + optional Birchfield–Tomasi) → [`aggregate`] (the path
-//! scan) → [`select`] (WTA, uniqueness, sub-pixel) → [`check`] (left-right) → [`filter`]
-//! (speckles, median). [`match_pair`] runs them all with one [`SgmParams`].
+//! scan) → [`select`] (WTA, texture and uniqueness tests) → [`subpixel`] (parabola) →
+//! [`check`] (left-right) → [`filter`] (speckles, median). [`match_pair`] runs them all
+//! with one [`SgmParams`].
 
 pub mod aggregate;
 pub mod census;
@@ -11,6 +12,7 @@ pub mod filter;
 mod matcher;
 pub mod params;
 pub mod select;
+pub mod subpixel;
 
 pub use matcher::{match_pair, match_raw, RawDisparities};
 pub use params::{Paths, SgmParams};

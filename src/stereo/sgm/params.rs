@@ -35,7 +35,9 @@ pub struct SgmParams {
     pub paths: Paths,
     /// Penalty for a disparity change of one pixel between path neighbours.
     pub p1: u16,
-    /// Penalty for a larger disparity change; `p1 < p2 <= 1024`.
+    /// Penalty for a larger disparity change; `p1 < p2` and `p2` plus the largest cost
+    /// (census bits + `4 · bt_weight`, capped at 255) at most 255, so that aggregated path
+    /// costs fit a byte.
     pub p2: u16,
     /// Intensity scale `g` of the P2 adaptation (grey levels; 0 = constant P2): across an
     /// intensity step `ΔI` the scan uses `P2' = max(P1 + 1, P2 · g / (g + |ΔI|))`, so jumps
@@ -48,8 +50,16 @@ pub struct SgmParams {
     /// Left-right check tolerance, pixels (`None` = no check). The right disparity comes
     /// from the same aggregated volume.
     pub lr_max_diff: Option<u32>,
+    /// Pixels whose census window spans fewer grey levels than this (max − min) have no
+    /// texture to match and are invalid (0 = keep all).
+    pub min_texture: u8,
     /// Parabola sub-pixel refinement.
     pub subpixel: bool,
+    /// Radius `r` of the window the sub-pixel parabola is fitted on: the zero-mean SSD of
+    /// the `(2r + 1)²` intensities around the pixel at the best disparity and its two
+    /// neighbours. 0 fits the aggregated costs `S` instead, which the SGM penalties flatten
+    /// near the minimum (errors of about 0.2 px on a fractional shift, against 0.05).
+    pub subpixel_window: usize,
     /// Connected regions (4-neighbours within `speckle_range`) of at most this many
     /// pixels are invalidated (0 = off).
     pub speckle_size: usize,
@@ -73,16 +83,15 @@ impl Default for SgmParams {
             p2_gradient_scale: 24,
             uniqueness_ratio: 5,
             lr_max_diff: Some(1),
+            min_texture: 1,
             subpixel: true,
+            subpixel_window: 2,
             speckle_size: 50,
             speckle_range: 2.0,
             median: true,
         }
     }
 }
-
-/// Largest `P2` accepted: keeps 16 paths of `cost + P2` inside `u16`.
-pub const MAX_P2: u16 = 1024;
 
 impl SgmParams {
     /// The defaults with the disparity range `[min_disp, min_disp + num_disp)`.
@@ -105,16 +114,28 @@ impl SgmParams {
                 format!("{cw}x{ch}: sides must be odd, at least 3x3, with at most 64 neighbours"),
             ));
         }
-        if self.p1 == 0 || self.p2 <= self.p1 || self.p2 > MAX_P2 {
+        let max_p2 = 255 - self.max_cost() as u16;
+        if self.p1 == 0 || self.p2 <= self.p1 || self.p2 > max_p2 {
             return Err(Error::invalid(
                 "penalties",
-                format!("P1 = {}, P2 = {}: need 0 < P1 < P2 <= {MAX_P2}", self.p1, self.p2),
+                format!(
+                    "P1 = {}, P2 = {}: need 0 < P1 < P2 <= 255 - largest cost {} = {max_p2}",
+                    self.p1,
+                    self.p2,
+                    self.max_cost()
+                ),
             ));
         }
         if self.uniqueness_ratio >= 100 {
             return Err(Error::invalid(
                 "uniqueness_ratio",
                 format!("{} is not below 100", self.uniqueness_ratio),
+            ));
+        }
+        if self.subpixel_window > 8 {
+            return Err(Error::invalid(
+                "subpixel_window",
+                format!("radius {} is not in 0..=8", self.subpixel_window),
             ));
         }
         if !(self.speckle_range >= 0.0 && self.speckle_range.is_finite()) {
@@ -129,6 +150,13 @@ impl SgmParams {
     /// Number of census bits, the largest Hamming cost.
     pub fn census_bits(&self) -> u32 {
         (self.census_width * self.census_height - 1) as u32
+    }
+
+    /// The largest matching cost: every census bit differs and the BT term is at its cap
+    /// (64 grey levels · `bt_weight / 16`), at most 255. Also the cost of disparities that
+    /// point outside the right image.
+    pub fn max_cost(&self) -> u8 {
+        (self.census_bits() + 4 * self.bt_weight as u32).min(255) as u8
     }
 
     /// `P2'` for every absolute intensity step 0..=255 along a path:

@@ -20,12 +20,16 @@ pub struct Selection {
     pub width: usize,
     /// Disparities per pixel.
     pub num_disp: usize,
+    /// Values per pixel in a row of `S` (at least `num_disp`).
+    pub stride: usize,
     /// Disparity of index 0.
     pub min_disp: i32,
     /// Uniqueness margin, percent (see `SgmParams::uniqueness_ratio`).
     pub uniqueness_ratio: u8,
-    /// Parabola sub-pixel refinement.
+    /// Parabola sub-pixel refinement on `S`.
     pub subpixel: bool,
+    /// Pixels whose census window spans fewer grey levels are invalid.
+    pub min_texture: u8,
 }
 
 /// Smallest value of `values` and its first index (`values` must not be empty).
@@ -42,24 +46,33 @@ fn argmin(values: &[u16]) -> (u16, usize) {
 /// `(0, best)`, `(1, above)`, where `best` is the smallest of the three.
 #[inline]
 pub fn parabola_offset(below: u16, best: u16, above: u16) -> f32 {
-    let curvature = below as i32 + above as i32 - 2 * best as i32;
-    if curvature <= 0 {
-        return 0.0;
-    }
-    (below as i32 - above as i32) as f32 / (2 * curvature) as f32
+    parabola_offset_f64(below as f64, best as f64, above as f64) as f32
 }
 
-/// Selects the disparities of one row. `s_row` is `width × num_disp` costs, disparity
-/// index fastest; `valid(x)` gives the disparity indices of pixel `x` whose right pixel
-/// lies inside the image. Fills `out.left` and `out.right` (resized to `width`).
+/// The vertex offset of the parabola through `(-1, below)`, `(0, centre)`, `(1, above)`,
+/// clamped to [-0.5, 0.5]; 0 when the three points do not curve upwards.
+#[inline]
+pub fn parabola_offset_f64(below: f64, centre: f64, above: f64) -> f64 {
+    let curvature = below + above - 2.0 * centre;
+    if curvature <= 0.0 {
+        return 0.0;
+    }
+    ((below - above) / (2.0 * curvature)).clamp(-0.5, 0.5)
+}
+
+/// Selects the disparities of one row. `s_row` is `width × stride` costs, disparity
+/// index fastest (values past `num_disp` ignored); `valid(x)` gives the disparity indices of pixel `x` whose right pixel
+/// lies inside the image; `texture` the grey-level range of each pixel's census window.
+/// Fills `out.left` and `out.right` (resized to `width`).
 pub fn select_row(
     s_row: &[u16],
     sel: &Selection,
     valid: impl Fn(usize) -> std::ops::Range<usize>,
+    texture: &[u8],
     out: &mut RowDisparity,
 ) {
-    let (w, nd) = (sel.width, sel.num_disp);
-    debug_assert_eq!(s_row.len(), w * nd);
+    let (w, stride) = (sel.width, sel.stride);
+    debug_assert_eq!(s_row.len(), w * stride);
     out.left.clear();
     out.left.resize(w, f32::INFINITY);
     out.right.clear();
@@ -68,9 +81,9 @@ pub fn select_row(
     let keep = 100 - sel.uniqueness_ratio as u32;
     for x in 0..w {
         let range = valid(x);
-        let costs = &s_row[x * nd..(x + 1) * nd];
+        let costs = &s_row[x * stride..][..sel.num_disp];
         let candidates = &costs[range.clone()];
-        if candidates.len() < 3 {
+        if candidates.len() < 3 || texture[x] < sel.min_texture {
             continue;
         }
         let (best, at) = argmin(candidates);
@@ -102,7 +115,15 @@ mod tests {
     use super::*;
 
     fn sel(width: usize, num_disp: usize) -> Selection {
-        Selection { width, num_disp, min_disp: 2, uniqueness_ratio: 10, subpixel: true }
+        Selection {
+            width,
+            num_disp,
+            stride: num_disp,
+            min_disp: 2,
+            uniqueness_ratio: 10,
+            subpixel: true,
+            min_texture: 0,
+        }
     }
 
     #[test]
@@ -125,7 +146,7 @@ mod tests {
         s[nd + 1] = 20;
         s[nd + 5] = 20;
         let mut out = RowDisparity::default();
-        select_row(&s, &sel(2, nd), |_| 0..nd, &mut out);
+        select_row(&s, &sel(2, nd), |_| 0..nd, &[0; 2], &mut out);
         assert_eq!(out.left[0], 5.0);
         assert!(out.left[1].is_infinite());
     }
@@ -139,7 +160,7 @@ mod tests {
         s[5 * nd + 1] = 30;
         s[6 * nd + 2] = 20;
         let mut out = RowDisparity::default();
-        select_row(&s, &sel(w, nd), |x| 0..nd.min(x.saturating_sub(1)), &mut out);
+        select_row(&s, &sel(w, nd), |x| 0..nd.min(x.saturating_sub(1)), &[0; 8], &mut out);
         assert_eq!(out.left[5], 3.0);
         assert_eq!(out.left[6], 4.0);
         assert_eq!(out.right[2], 4.0);
