@@ -5,9 +5,12 @@ use criterion::{criterion_group, criterion_main, Criterion};
 
 #[path = "stereo/render.rs"]
 mod render;
+#[path = "stereo/sgm.rs"]
+mod sgm;
 
 fn all(c: &mut Criterion) {
     render::benches(c);
+    sgm::benches(c);
 }
 
 criterion_group!(benches, all);

@@ -8,6 +8,7 @@ use super::filter::{median3x3, remove_speckles};
 use super::params::SgmParams;
 use super::select::{select_row, RowDisparity, Selection};
 use super::subpixel::refine_subpixel;
+use crate::stereo::camera::StereoRig;
 use crate::{Error, Raster, Result};
 
 /// The left and right disparity maps straight out of selection (before any check or
@@ -94,4 +95,26 @@ pub fn match_pair(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> 
         disparity = median3x3(&disparity);
     }
     Ok(disparity)
+}
+
+/// [`match_pair`] on a pair from `rig`, and the depth it gives: returns `(disparity,
+/// depth)`, disparity in pixels and depth in metres along the left camera's optical axis
+/// (`Z = fx · B / d`, through the rig). Invalid pixels (and disparities ≤ 0) are
+/// `f32::INFINITY` in both, never 0 or NaN. Errors if the images are not the rig's size.
+pub fn match_depth(
+    left: &Raster<u8>,
+    right: &Raster<u8>,
+    rig: &StereoRig,
+    params: &SgmParams,
+) -> Result<(Raster<f32>, Raster<f32>)> {
+    let (w, h) = (rig.intrinsics.width, rig.intrinsics.height);
+    if left.size() != (w, h) {
+        return Err(Error::shape(
+            "sgm::match_depth",
+            format!("images are {}x{}, the rig's cameras {w}x{h}", left.width, left.height),
+        ));
+    }
+    let disparity = match_pair(left, right, params)?;
+    let depth = rig.depth_raster_from_disparity(&disparity)?;
+    Ok((disparity, depth))
 }
