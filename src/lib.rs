@@ -11,6 +11,7 @@
 //! - [`geom`]: vectors, quaternions, transforms, meshes.
 //! - [`io`]: atomic writes, PNG files.
 //! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
+//! - [`eval`]: the BSDS contour benchmark and the instance metrics.
 //!
 //! Every fallible function returns [`Result`] with the one [`Error`] type.
 
@@ -18,6 +19,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod eval;
 pub mod geom;
 pub mod io;
 pub mod parallel;
