@@ -29,8 +29,6 @@ pub mod io;
 pub mod nn;
 pub mod parallel;
 pub mod raster;
-pub mod stereo;
-pub mod sim;
 pub mod sim;
 pub mod stereo;
 pub mod tensor;
