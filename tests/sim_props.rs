@@ -122,12 +122,9 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4))]
+    #![proptest_config(ProptestConfig::with_cases(6))]
 
-    // Known defect (see the sim report): for some seeds (e.g. 107) one hull keeps rocking
-    // above the rest speeds until the time limit; penetration and containment still hold.
     #[test]
-    #[ignore = "known defect: an occasional hull never comes to rest"]
     fn random_small_drops_rest_inside_the_bin_without_interpenetration(seed in 0u64..1000) {
         let objects = bench_objects(6, seed).unwrap();
         let out = run_drop(&objects, &DropScenario::default(), seed).unwrap();

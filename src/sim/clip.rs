@@ -225,8 +225,7 @@ pub fn manifold_from_features(
     reduce_to_four(out, normal);
 }
 
-/// Keeps at most four points: the deepest, the farthest from it, the one making the
-/// largest triangle with those, and the one adding the most area to that triangle.
+/// Keeps at most four points spanning the largest region among those near the deepest.
 pub fn reduce_to_four(points: &mut Vec<ContactPoint>, normal: Vec3) {
     if points.len() <= MAX_POINTS {
         return;
@@ -242,28 +241,27 @@ pub fn reduce_to_four(points: &mut Vec<ContactPoint>, normal: Vec3) {
     if points.len() <= MAX_POINTS {
         return;
     }
+    // The widest quadrilateral (after Jolt's pruning): the point farthest from the
+    // centroid, the point farthest from it, then the extreme points on either side of
+    // that diagonal, so the support polygon spans the whole contact region.
     let p = |c: &ContactPoint| (c.point_a + c.point_b) * 0.5;
-    let deepest =
-        (0..points.len()).min_by(|&i, &j| points[i].separation.total_cmp(&points[j].separation)).unwrap_or(0);
-    let p0 = p(&points[deepest]);
-    let far = (0..points.len())
-        .max_by(|&i, &j| {
-            (p(&points[i]) - p0).length_squared().total_cmp(&(p(&points[j]) - p0).length_squared())
-        })
-        .unwrap_or(0);
-    let p1 = p(&points[far]);
-    let area = |q: Vec3, a: Vec3, b: Vec3| (a - q).cross(b - q).dot(normal);
-    let third = (0..points.len())
-        .max_by(|&i, &j| area(p0, p1, p(&points[i])).abs().total_cmp(&area(p0, p1, p(&points[j])).abs()))
-        .unwrap_or(0);
-    let p2 = p(&points[third]);
-    let orient = area(p0, p1, p2).signum();
-    let added = |q: Vec3| {
-        let s = [area(p0, p1, q), area(p1, p2, q), area(p2, p0, q)];
-        s.iter().map(|&x| -x * orient).fold(0.0, f64::max)
+    let centroid = points.iter().fold(Vec3::ZERO, |acc, c| acc + p(c)) / points.len() as f64;
+    let farthest_from = |q: Vec3| {
+        (0..points.len())
+            .max_by(|&i, &j| {
+                (p(&points[i]) - q).length_squared().total_cmp(&(p(&points[j]) - q).length_squared())
+            })
+            .unwrap_or(0)
     };
+    let deepest = farthest_from(centroid);
+    let p0 = p(&points[deepest]);
+    let far = farthest_from(p0);
+    let p1 = p(&points[far]);
+    let area = |q: Vec3| (p1 - p0).cross(q - p0).dot(normal);
+    let third =
+        (0..points.len()).max_by(|&i, &j| area(p(&points[i])).total_cmp(&area(p(&points[j])))).unwrap_or(0);
     let fourth =
-        (0..points.len()).max_by(|&i, &j| added(p(&points[i])).total_cmp(&added(p(&points[j])))).unwrap_or(0);
+        (0..points.len()).min_by(|&i, &j| area(p(&points[i])).total_cmp(&area(p(&points[j])))).unwrap_or(0);
     let mut keep = vec![deepest, far, third, fourth];
     keep.sort_unstable();
     keep.dedup();

@@ -126,7 +126,9 @@ impl Default for DropScenario {
     fn default() -> Self {
         DropScenario {
             bin: BinSpec::default(),
-            params: SimParams::default(),
+            // Ideal rolling never stops a cylinder on its side: give contacts 1 mm of
+            // rolling resistance so piles come to rest.
+            params: SimParams { rolling_resistance: 1e-3, ..SimParams::default() },
             release_interval: 0.25,
             release_height: (0.30, 0.40),
             settle_limit: 10.0,

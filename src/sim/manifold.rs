@@ -50,6 +50,7 @@ pub struct Manifold {
     /// The points (at most four).
     pub points: Vec<ManifoldPoint>,
     pub(crate) tangents: [Vec3; 2],
+    pub(crate) rolling_impulse: Vec3,
 }
 
 impl Manifold {
@@ -115,6 +116,7 @@ impl Manifold {
             restitution,
             points,
             tangents: [Vec3::ZERO; 2],
+            rolling_impulse: Vec3::ZERO,
         }
     }
 

@@ -32,6 +32,9 @@ pub struct SimParams {
     pub restitution_threshold: f64,
     /// Warm-started impulses are matched to new contact points within this distance (m).
     pub match_distance: f64,
+    /// Rolling resistance as a lever arm (m): contacts resist relative rotation with a
+    /// torque up to this times the normal force (0 = none, ideal rolling).
+    pub rolling_resistance: f64,
     /// Linear velocity damping (1/s).
     pub linear_damping: f64,
     /// Angular velocity damping (1/s).
@@ -61,6 +64,7 @@ impl Default for SimParams {
             allowed_penetration: 0.0,
             restitution_threshold: 0.3,
             match_distance: 0.002,
+            rolling_resistance: 0.0,
             linear_damping: 0.0,
             angular_damping: 0.0,
             sleeping: true,
@@ -93,6 +97,7 @@ impl SimParams {
         let non_negative = [
             ("allowed_penetration", self.allowed_penetration),
             ("restitution_threshold", self.restitution_threshold),
+            ("rolling_resistance", self.rolling_resistance),
             ("linear_damping", self.linear_damping),
             ("angular_damping", self.angular_damping),
             ("sleep_linear_speed", self.sleep_linear_speed),

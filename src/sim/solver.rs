@@ -80,6 +80,7 @@ pub fn prepare(manifolds: &mut [Manifold], bodies: &[SolverBody], centers: &[Vec
         let t1 = n.any_orthogonal().normalized();
         let t2 = n.cross(t1);
         m.tangents = [t1, t2];
+        m.rolling_impulse = Vec3::ZERO;
         for p in &mut m.points {
             let mid = (p.point_a + p.point_b) * 0.5;
             p.ra = mid - centers[ia];
@@ -161,6 +162,31 @@ pub fn solve(
             p.tangent_impulse = new;
             let impulse = t1 * (new[0] - old[0]) + t2 * (new[1] - old[1]);
             apply(bodies, ia, ib, p.ra, p.rb, impulse);
+        }
+        // Rolling resistance: an angular impulse against the relative rotation, at most
+        // `rolling_resistance` (m) times the manifold's normal impulse.
+        if params.rolling_resistance > 0.0 {
+            let rel = bodies[ib].w - bodies[ia].w;
+            let speed = rel.length();
+            if speed > 0.0 {
+                let u = rel / speed;
+                let k = u.dot(bodies[ia].inv_inertia.mul_vec(u)) + u.dot(bodies[ib].inv_inertia.mul_vec(u));
+                if k > 0.0 {
+                    let limit =
+                        params.rolling_resistance * m.points.iter().map(|p| p.normal_impulse).sum::<f64>();
+                    let old = m.rolling_impulse;
+                    let mut new = old - u * (speed / k);
+                    if new.length() > limit {
+                        new = new.normalized() * limit;
+                    }
+                    m.rolling_impulse = new;
+                    let delta = new - old;
+                    let a = &mut bodies[ia];
+                    a.w -= a.inv_inertia.mul_vec(delta);
+                    let b = &mut bodies[ib];
+                    b.w += b.inv_inertia.mul_vec(delta);
+                }
+            }
         }
     }
 }
