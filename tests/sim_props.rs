@@ -197,3 +197,13 @@ fn bad_inputs_are_errors() {
     bad.params.dt = 0.0;
     assert!(run_drop(&bench_objects(1, 0).unwrap(), &bad, 0).is_err());
 }
+
+#[test]
+#[ignore = "long: the 30-object benchmark scene, several seeds (run with --ignored)"]
+fn thirty_object_drops_rest_inside_the_bin() {
+    for seed in [12345, 1, 2, 3] {
+        let out = run_drop(&bench_objects(30, seed).unwrap(), &DropScenario::default(), seed).unwrap();
+        assert!(out.stats.rest_reached && out.stats.bodies_outside == 0, "seed {seed}: {:?}", out.stats);
+        assert!(out.stats.max_penetration < 5e-4, "seed {seed}: {:?}", out.stats);
+    }
+}
