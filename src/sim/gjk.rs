@@ -46,9 +46,12 @@ pub enum GjkResult {
 /// if the points are affinely dependent.
 fn affine_projection(pts: &[SupportPoint]) -> Option<[f64; 4]> {
     let p0 = pts[0].w;
-    let e: Vec<Vec3> = pts[1..].iter().map(|p| p.w - p0).collect();
+    let mut e = [Vec3::ZERO; 3];
+    for (k, p) in pts[1..].iter().enumerate() {
+        e[k] = p.w - p0;
+    }
     let mut lambda = [0.0; 4];
-    match e.len() {
+    match pts.len() - 1 {
         0 => lambda[0] = 1.0,
         1 => {
             let g = e[0].dot(e[0]);
@@ -87,14 +90,26 @@ fn affine_projection(pts: &[SupportPoint]) -> Option<[f64; 4]> {
 /// and whether the full tetrahedron contains the origin.
 fn reduce(simplex: &mut Vec<SupportPoint>) -> (Vec3, bool) {
     let n = simplex.len();
+    let gather = |mask: u32, out: &mut [SupportPoint; 4]| {
+        let mut len = 0;
+        for (i, p) in simplex.iter().enumerate() {
+            if mask & (1 << i) != 0 {
+                out[len] = *p;
+                len += 1;
+            }
+        }
+        len
+    };
+    let zero = SupportPoint { w: Vec3::ZERO, a: Vec3::ZERO, b: Vec3::ZERO };
+    let mut sub = [zero; 4];
     let mut best: Option<(f64, u32, [f64; 4])> = None;
     for mask in 1u32..(1 << n) {
-        let sub: Vec<SupportPoint> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| simplex[i]).collect();
-        let Some(l) = affine_projection(&sub) else { continue };
-        if l[..sub.len()].iter().any(|&x| x <= 0.0) {
+        let len = gather(mask, &mut sub);
+        let Some(l) = affine_projection(&sub[..len]) else { continue };
+        if l[..len].iter().any(|&x| x <= 0.0) {
             continue;
         }
-        let v = sub.iter().zip(l).fold(Vec3::ZERO, |acc, (p, w)| acc + p.w * w);
+        let v = sub[..len].iter().zip(l).fold(Vec3::ZERO, |acc, (p, w)| acc + p.w * w);
         let d2 = v.length_squared();
         if best.is_none_or(|(bd, _, _)| d2 < bd) {
             best = Some((d2, mask, l));
@@ -107,11 +122,11 @@ fn reduce(simplex: &mut Vec<SupportPoint>) -> (Vec3, bool) {
             .unwrap_or(0);
         (0.0, 1 << i, [1.0, 0.0, 0.0, 0.0])
     });
-    let kept: Vec<SupportPoint> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| simplex[i]).collect();
-    let v = kept.iter().zip(l).fold(Vec3::ZERO, |acc, (p, w)| acc + p.w * w);
-    let inside = kept.len() == 4;
-    *simplex = kept;
-    (v, inside)
+    let len = gather(mask, &mut sub);
+    let v = sub[..len].iter().zip(l).fold(Vec3::ZERO, |acc, (p, w)| acc + p.w * w);
+    simplex.clear();
+    simplex.extend_from_slice(&sub[..len]);
+    (v, len == 4)
 }
 
 /// Closest points between two convex shapes given in one frame, or the overlap simplex.
