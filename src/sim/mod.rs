@@ -4,7 +4,7 @@
 //! ([`shape`]) → pure GJK/EPA functions ([`gjk`], [`epa`]) → contact manifolds of up to
 //! four points ([`clip`], [`collide`], [`manifold`]) → a sequential-impulse solver in
 //! named stages ([`solver`]) → one [`SimParams`]. [`World`] runs the fixed-step pipeline;
-//! [`drop`] is the successive-drop scenario used to generate piles.
+//! [`drop`](mod@drop) is the successive-drop scenario used to generate piles.
 //!
 //! ```
 //! use pileseg::geom::{Transform, Vec3};
