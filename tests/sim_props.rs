@@ -122,12 +122,9 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4))]
+    #![proptest_config(ProptestConfig::with_cases(6))]
 
-    // Known defect (see the sim report): for some seeds (e.g. 107) one hull keeps rocking
-    // above the rest speeds until the time limit; penetration and containment still hold.
     #[test]
-    #[ignore = "known defect: an occasional hull never comes to rest"]
     fn random_small_drops_rest_inside_the_bin_without_interpenetration(seed in 0u64..1000) {
         let objects = bench_objects(6, seed).unwrap();
         let out = run_drop(&objects, &DropScenario::default(), seed).unwrap();
@@ -199,4 +196,14 @@ fn bad_inputs_are_errors() {
     let mut bad = DropScenario::default();
     bad.params.dt = 0.0;
     assert!(run_drop(&bench_objects(1, 0).unwrap(), &bad, 0).is_err());
+}
+
+#[test]
+#[ignore = "long: the 30-object benchmark scene, several seeds (run with --ignored)"]
+fn thirty_object_drops_rest_inside_the_bin() {
+    for seed in [12345, 1, 2, 3] {
+        let out = run_drop(&bench_objects(30, seed).unwrap(), &DropScenario::default(), seed).unwrap();
+        assert!(out.stats.rest_reached && out.stats.bodies_outside == 0, "seed {seed}: {:?}", out.stats);
+        assert!(out.stats.max_penetration < 5e-4, "seed {seed}: {:?}", out.stats);
+    }
 }
