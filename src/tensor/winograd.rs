@@ -241,6 +241,16 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws.put(2, oh);
 }
 
+/// A 16×16 register transpose: `t[i][j] = m[j][i]`.
+#[inline(always)]
+fn transpose16(m: &[[f32; LANES]; LANES], t: &mut [[f32; LANES]; LANES]) {
+    for (j, row) in m.iter().enumerate() {
+        for (i, &v) in row.iter().enumerate() {
+            t[i][j] = v;
+        }
+    }
+}
+
 /// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost
 /// into `row` (`w × cp`, channels `cin..cp` zero), through 16×16 register tiles.
 fn to_channels_innermost<'a>(
@@ -250,16 +260,23 @@ fn to_channels_innermost<'a>(
     cp: usize,
     row: &mut [f32],
 ) {
+    let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
     for cb in (0..cp).step_by(LANES) {
         let cn = LANES.min(cin.saturating_sub(cb));
         for xb in (0..w).step_by(LANES) {
             let xn = LANES.min(w - xb);
-            let mut t = [[0.0f32; LANES]; LANES];
-            for c in 0..cn {
-                for (tx, &v) in t.iter_mut().zip(&plane(cb + c)[xb..xb + xn]) {
-                    tx[c] = v;
+            if cn < LANES || xn < LANES {
+                m = [[0.0f32; LANES]; LANES];
+            }
+            for (c, r) in m.iter_mut().enumerate().take(cn) {
+                let src = &plane(cb + c)[xb..];
+                if xn == LANES {
+                    *r = src[..LANES].try_into().expect("a lane is LANES long");
+                } else {
+                    r[..xn].iter_mut().zip(src).for_each(|(d, &v)| *d = v);
                 }
             }
+            transpose16(&m, &mut t);
             for (xx, tx) in t.iter().enumerate().take(xn) {
                 row[(xb + xx) * cp + cb..][..LANES].copy_from_slice(tx);
             }
@@ -270,17 +287,19 @@ fn to_channels_innermost<'a>(
 /// Copies lanes `k0..k0 + dst.len()` of a channels-innermost row `src` (`wo × kp`) into
 /// the planes `dst[e][at..at + wo]`, through 16×16 register tiles.
 fn to_planes(src: &[f32], kp: usize, k0: usize, wo: usize, at: usize, dst: &mut [&mut [f32]]) {
+    let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
     for xb in (0..wo).step_by(LANES) {
         let xn = LANES.min(wo - xb);
-        let mut t = [[0.0f32; LANES]; LANES];
-        for xx in 0..xn {
-            let px = &src[(xb + xx) * kp + k0..][..LANES];
-            for (e, &v) in px.iter().enumerate() {
-                t[e][xx] = v;
-            }
+        for (xx, r) in m.iter_mut().enumerate().take(xn) {
+            *r = src[(xb + xx) * kp + k0..][..LANES].try_into().expect("a lane is LANES long");
         }
+        transpose16(&m, &mut t);
         for (d, te) in dst.iter_mut().zip(&t) {
-            d[at + xb..at + xb + xn].copy_from_slice(&te[..xn]);
+            if xn == LANES {
+                d[at + xb..at + xb + LANES].copy_from_slice(te);
+            } else {
+                d[at + xb..at + xb + xn].iter_mut().zip(te).for_each(|(d, &v)| *d = v);
+            }
         }
     }
 }

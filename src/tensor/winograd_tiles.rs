@@ -12,36 +12,54 @@ type Lane = [f32; LANES];
 
 /// The three transform matrices of one F(m×m, 3×3) variant.
 pub(crate) trait Tiling<const M: usize, const A: usize> {
-    /// Input transform `Bᵀ` (α × α).
-    const BT: [[f32; A]; A];
     /// Kernel transform `G` (α × 3).
     const G: [[f32; 3]; A];
-    /// Output transform `Aᵀ` (m × α).
-    const AT: [[f32; A]; M];
+    /// `Bᵀ · d` along one axis, lane-wise (hand-factored: the matrix has many repeats).
+    fn bt(d: &[Lane; A]) -> [Lane; A];
+    /// `Aᵀ · m` along one axis, lane-wise.
+    fn at(m: &[Lane; A]) -> [Lane; M];
+}
+
+/// Lane-wise `f(a, b)`.
+#[inline(always)]
+fn zip(a: &Lane, b: &Lane, f: impl Fn(f32, f32) -> f32) -> Lane {
+    let mut r = [0.0f32; LANES];
+    for (e, v) in r.iter_mut().enumerate() {
+        *v = f(a[e], b[e]);
+    }
+    r
 }
 
 /// F(2×2, 3×3): 16 products per 4 outputs (2.25× fewer than direct), near-exact in f32.
 pub(crate) struct F2;
 
 impl Tiling<2, 4> for F2 {
-    const BT: [[f32; 4]; 4] =
-        [[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 1.0, 0.0], [0.0, -1.0, 1.0, 0.0], [0.0, 1.0, 0.0, -1.0]];
     const G: [[f32; 3]; 4] = [[1.0, 0.0, 0.0], [0.5, 0.5, 0.5], [0.5, -0.5, 0.5], [0.0, 0.0, 1.0]];
-    const AT: [[f32; 4]; 2] = [[1.0, 1.0, 1.0, 0.0], [0.0, 1.0, -1.0, -1.0]];
+
+    #[inline(always)]
+    fn bt(d: &[Lane; 4]) -> [Lane; 4] {
+        let sub = |a: f32, b: f32| a - b;
+        [
+            zip(&d[0], &d[2], sub),
+            zip(&d[1], &d[2], |a, b| a + b),
+            zip(&d[2], &d[1], sub),
+            zip(&d[1], &d[3], sub),
+        ]
+    }
+
+    #[inline(always)]
+    fn at(m: &[Lane; 4]) -> [Lane; 2] {
+        [
+            zip(&zip(&m[0], &m[1], |a, b| a + b), &m[2], |a, b| a + b),
+            zip(&zip(&m[1], &m[2], |a, b| a - b), &m[3], |a, b| a - b),
+        ]
+    }
 }
 
 /// F(4×4, 3×3): 36 products per 16 outputs (4× fewer), interpolation points 0, ±1, ±2, ∞.
 pub(crate) struct F4;
 
 impl Tiling<4, 6> for F4 {
-    const BT: [[f32; 6]; 6] = [
-        [4.0, 0.0, -5.0, 0.0, 1.0, 0.0],
-        [0.0, -4.0, -4.0, 1.0, 1.0, 0.0],
-        [0.0, 4.0, -4.0, -1.0, 1.0, 0.0],
-        [0.0, -2.0, -1.0, 2.0, 1.0, 0.0],
-        [0.0, 2.0, -1.0, -2.0, 1.0, 0.0],
-        [0.0, 4.0, 0.0, -5.0, 0.0, 1.0],
-    ];
     const G: [[f32; 3]; 6] = [
         [1.0 / 4.0, 0.0, 0.0],
         [-1.0 / 6.0, -1.0 / 6.0, -1.0 / 6.0],
@@ -50,18 +68,35 @@ impl Tiling<4, 6> for F4 {
         [1.0 / 24.0, -1.0 / 12.0, 1.0 / 6.0],
         [0.0, 0.0, 1.0],
     ];
-    const AT: [[f32; 6]; 4] = [
-        [1.0, 1.0, 1.0, 1.0, 1.0, 0.0],
-        [0.0, 1.0, -1.0, 2.0, -2.0, 0.0],
-        [0.0, 1.0, 1.0, 4.0, 4.0, 0.0],
-        [0.0, 1.0, -1.0, 8.0, -8.0, 1.0],
-    ];
-}
 
-#[inline(always)]
-fn axpy(acc: &mut Lane, c: f32, x: &Lane) {
-    for (a, v) in acc.iter_mut().zip(x) {
-        *a += c * v;
+    #[inline(always)]
+    fn bt(d: &[Lane; 6]) -> [Lane; 6] {
+        let mut r = [[0.0f32; LANES]; 6];
+        for e in 0..LANES {
+            let (d0, d1, d2, d3, d4, d5) = (d[0][e], d[1][e], d[2][e], d[3][e], d[4][e], d[5][e]);
+            let (s12, s34, m12, m43, m42, m31) = (d1 + d2, d3 + d4, d1 - d2, d4 - d3, d4 - d2, d3 - d1);
+            r[0][e] = 4.0 * d0 - 5.0 * d2 + d4;
+            r[1][e] = s34 - 4.0 * s12;
+            r[2][e] = m43 + 4.0 * m12;
+            r[3][e] = m42 + 2.0 * m31;
+            r[4][e] = m42 - 2.0 * m31;
+            r[5][e] = 4.0 * d1 - 5.0 * d3 + d5;
+        }
+        r
+    }
+
+    #[inline(always)]
+    fn at(m: &[Lane; 6]) -> [Lane; 4] {
+        let mut o = [[0.0f32; LANES]; 4];
+        for e in 0..LANES {
+            let (a, b) = (m[1][e] + m[2][e], m[1][e] - m[2][e]);
+            let (c, d) = (m[3][e] + m[4][e], m[3][e] - m[4][e]);
+            o[0][e] = m[0][e] + a + c;
+            o[1][e] = b + 2.0 * d;
+            o[2][e] = a + 4.0 * c;
+            o[3][e] = b + 8.0 * d + m[5][e];
+        }
+        o
     }
 }
 
@@ -80,6 +115,7 @@ pub(crate) fn kernel_tile<const M: usize, const A: usize, T: Tiling<M, A>>(g: &[
 /// padding) of an image `h × w × cp` (channels innermost, `cp` a multiple of `LANES`).
 /// Writes `v[(xi·tiles + tile)·cp + c]` for the `α²` positions `xi`.
 #[allow(clippy::too_many_arguments)] // reason: a kernel on plain slices and their geometry
+#[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     image: &[f32],
     h: usize,
@@ -91,41 +127,37 @@ pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     tiles: usize,
 ) {
     for cc in (0..cp).step_by(LANES) {
-        let d: [[Lane; A]; A] = std::array::from_fn(|j| {
+        let mut d = [[[0.0f32; LANES]; A]; A];
+        for (j, drow) in d.iter_mut().enumerate() {
             let y = y0 + j as isize;
-            std::array::from_fn(|l| {
+            if y < 0 || y >= h as isize {
+                continue;
+            }
+            for (l, dv) in drow.iter_mut().enumerate() {
                 let x = x0 + l as isize;
-                if y >= 0 && y < h as isize && x >= 0 && x < w as isize {
+                if x >= 0 && x < w as isize {
                     let at = (y as usize * w + x as usize) * cp + cc;
-                    image[at..at + LANES].try_into().expect("a lane is LANES long")
-                } else {
-                    [0.0; LANES]
+                    *dv = image[at..at + LANES].try_into().expect("a lane is LANES long");
                 }
-            })
-        });
-        let t: [[Lane; A]; A] = std::array::from_fn(|i| {
-            std::array::from_fn(|l| {
-                let mut acc = [0.0f32; LANES];
-                for (j, drow) in d.iter().enumerate() {
-                    let c = T::BT[i][j];
-                    if c != 0.0 {
-                        axpy(&mut acc, c, &drow[l]);
-                    }
-                }
-                acc
-            })
-        });
-        for (i, trow) in t.iter().enumerate() {
-            for q in 0..A {
-                let mut acc = [0.0f32; LANES];
-                for (l, tv) in trow.iter().enumerate() {
-                    let c = T::BT[q][l];
-                    if c != 0.0 {
-                        axpy(&mut acc, c, tv);
-                    }
-                }
+            }
+        }
+        // columns first: cols[l] = Bᵀ · (column l of d); then rows
+        let mut cols = [[[0.0f32; LANES]; A]; A];
+        let mut tmp = [[0.0f32; LANES]; A];
+        for (l, col) in cols.iter_mut().enumerate() {
+            for (j, t) in tmp.iter_mut().enumerate() {
+                *t = d[j][l];
+            }
+            *col = T::bt(&tmp);
+        }
+        for i in 0..A {
+            for (l, t) in tmp.iter_mut().enumerate() {
+                *t = cols[l][i];
+            }
+            let row = T::bt(&tmp);
+            for (q, lane) in row.iter().enumerate() {
                 let at = ((i * A + q) * tiles + tile) * cp + cc;
-                v[at..at + LANES].copy_from_slice(&acc);
+                v[at..at + LANES].copy_from_slice(lane);
             }
         }
     }
@@ -133,6 +165,7 @@ pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
 
 /// Output transform of tile `tile` from `m_buf[(xi·tiles + tile)·kp + k]` into the m×m
 /// block at column `x0` of `out` (rows of `row_len` values, channels innermost).
+#[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     m_buf: &[f32],
     tile: usize,
@@ -147,29 +180,71 @@ pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
             let at = (xi * tiles + tile) * kp + kc;
             m_buf[at..at + LANES].try_into().expect("a lane is LANES long")
         };
-        let mut t = [[[0.0f32; LANES]; A]; M];
-        for (i, trow) in t.iter_mut().enumerate() {
-            for a in 0..A {
-                let c = T::AT[i][a];
-                if c != 0.0 {
-                    for (e, tv) in trow.iter_mut().enumerate() {
-                        axpy(tv, c, lane(a * A + e));
-                    }
-                }
+        // columns first: cols[e] = Aᵀ · (column e of the α×α tile); then rows
+        let mut cols = [[[0.0f32; LANES]; M]; A];
+        let mut tmp = [[0.0f32; LANES]; A];
+        for (e, col) in cols.iter_mut().enumerate() {
+            for (a, t) in tmp.iter_mut().enumerate() {
+                *t = *lane(a * A + e);
             }
+            *col = T::at(&tmp);
         }
-        for (i, trow) in t.iter().enumerate() {
-            for j in 0..M {
-                let mut acc = [0.0f32; LANES];
-                for (e, tv) in trow.iter().enumerate() {
-                    let c = T::AT[j][e];
-                    if c != 0.0 {
-                        axpy(&mut acc, c, tv);
-                    }
-                }
+        for i in 0..M {
+            for (e, t) in tmp.iter_mut().enumerate() {
+                *t = cols[e][i];
+            }
+            let row = T::at(&tmp);
+            for (j, lane) in row.iter().enumerate() {
                 let at = i * row_len + (x0 + j) * kp + kc;
-                out[at..at + LANES].copy_from_slice(&acc);
+                out[at..at + LANES].copy_from_slice(lane);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The published matrices (Lavin & Gray 2016), against which the factored code is checked.
+    const BT2: [[f32; 4]; 4] =
+        [[1.0, 0.0, -1.0, 0.0], [0.0, 1.0, 1.0, 0.0], [0.0, -1.0, 1.0, 0.0], [0.0, 1.0, 0.0, -1.0]];
+    const AT2: [[f32; 4]; 2] = [[1.0, 1.0, 1.0, 0.0], [0.0, 1.0, -1.0, -1.0]];
+    const BT4: [[f32; 6]; 6] = [
+        [4.0, 0.0, -5.0, 0.0, 1.0, 0.0],
+        [0.0, -4.0, -4.0, 1.0, 1.0, 0.0],
+        [0.0, 4.0, -4.0, -1.0, 1.0, 0.0],
+        [0.0, -2.0, -1.0, 2.0, 1.0, 0.0],
+        [0.0, 2.0, -1.0, -2.0, 1.0, 0.0],
+        [0.0, 4.0, 0.0, -5.0, 0.0, 1.0],
+    ];
+    const AT4: [[f32; 6]; 4] = [
+        [1.0, 1.0, 1.0, 1.0, 1.0, 0.0],
+        [0.0, 1.0, -1.0, 2.0, -2.0, 0.0],
+        [0.0, 1.0, 1.0, 4.0, 4.0, 0.0],
+        [0.0, 1.0, -1.0, 8.0, -8.0, 1.0],
+    ];
+
+    fn unit<const A: usize>(j: usize) -> [Lane; A] {
+        std::array::from_fn(|i| [if i == j { 1.0 } else { 0.0 }; LANES])
+    }
+
+    fn check<const M: usize, const A: usize, T: Tiling<M, A>>(bt: &[[f32; A]; A], at: &[[f32; A]; M]) {
+        for j in 0..A {
+            let col = T::bt(&unit(j));
+            for i in 0..A {
+                assert!(col[i].iter().all(|&v| v == bt[i][j]), "Bᵀ[{i}][{j}]");
+            }
+            let col = T::at(&unit(j));
+            for i in 0..M {
+                assert!(col[i].iter().all(|&v| v == at[i][j]), "Aᵀ[{i}][{j}]");
+            }
+        }
+    }
+
+    #[test]
+    fn factored_transforms_equal_the_matrices() {
+        check::<2, 4, F2>(&BT2, &AT2);
+        check::<4, 6, F4>(&BT4, &AT4);
     }
 }
