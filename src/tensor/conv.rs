@@ -4,7 +4,7 @@
 use super::batch::{for_sample_chunks, sum_partials};
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
-use super::winograd::{self, Problem};
+use super::winograd::{self, Epilogue, Problem, WinogradVariant};
 use super::workspace::{with_thread_workspace, Workspace};
 use super::Tensor;
 use crate::{Error, Result};
@@ -154,16 +154,57 @@ pub fn conv2d_into(
     ws: &mut Workspace,
     fuse_relu: bool,
 ) -> Result<()> {
+    conv2d_into_with(input, weight, bias, p, out, ws, fuse_relu, ConvAlgo::Auto)
+}
+
+/// How [`conv2d_into_with`] computes a convolution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConvAlgo {
+    /// Winograd F(4×4) or F(2×2) for stride-1 3×3 layers with ≥ 16 channels in and out
+    /// (F(2×2) when the output is under 8 pixels high or wide), else im2col + GEMM.
+    Auto,
+    /// im2col + GEMM (a 1×1 stride-1 layer is a plain GEMM).
+    Im2col,
+    /// Winograd F(2×2, 3×3): max relative error about 1e-6 of direct f32 conv.
+    WinogradF2,
+    /// Winograd F(4×4, 3×3): about 4× fewer multiplications, error about 1e-5.
+    WinogradF4,
+}
+
+/// [`conv2d_into`] with an explicit algorithm. Errors if a Winograd variant is asked
+/// for a layer that is not a stride-1, dilation-1 3×3 convolution with padding ≤ 2.
+#[allow(clippy::too_many_arguments)] // reason: conv2d_into's arguments plus the algorithm
+pub fn conv2d_into_with(
+    input: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    p: Conv2dParams,
+    out: &mut Tensor,
+    ws: &mut Workspace,
+    fuse_relu: bool,
+    algo: ConvAlgo,
+) -> Result<()> {
     let s = conv_shape("conv2d", input, weight, p)?;
     check_bias("conv2d", bias, s.cout)?;
     let g = s.geom;
+    let winograd = match algo {
+        ConvAlgo::Auto => winograd::choose(&g, s.cin, s.cout),
+        ConvAlgo::Im2col => None,
+        ConvAlgo::WinogradF2 | ConvAlgo::WinogradF4 => {
+            if !winograd::fits(&g) {
+                return Err(Error::invalid(
+                    "conv2d algorithm",
+                    format!("{algo:?} needs a stride-1 3x3 conv, got {p:?}"),
+                ));
+            }
+            Some(if algo == ConvAlgo::WinogradF2 { WinogradVariant::F2 } else { WinogradVariant::F4 })
+        }
+    };
     out.resize_to(&[s.batch, s.cout, g.ho, g.wo]);
     let bias = bias.map(Tensor::data);
-    if let Some(variant) = winograd::choose(&g, s.cin, s.cout) {
-        winograd::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, variant);
-        for o in out.data_mut().chunks_mut(s.cout * g.cols()) {
-            bias_relu(o, g.cols(), bias, fuse_relu);
-        }
+    if let Some(variant) = winograd {
+        let epilogue = Epilogue { bias, relu: fuse_relu };
+        winograd::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, variant, epilogue);
         return Ok(());
     }
     let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());

@@ -17,7 +17,7 @@ mod winograd_tiles;
 mod workspace;
 
 pub use channels::{concat_channels, concat_channels_into, split_channels};
-pub use conv::{conv2d, conv2d_backward, conv2d_into, Conv2dGrads, Conv2dParams};
+pub use conv::{conv2d, conv2d_backward, conv2d_into, conv2d_into_with, Conv2dGrads, Conv2dParams, ConvAlgo};
 pub use conv_transpose::{
     conv_transpose2d, conv_transpose2d_backward, conv_transpose2d_into, ConvTranspose2dParams,
 };

@@ -27,18 +27,30 @@ const BLOCK_TILES: usize = 64;
 /// Output rows per parallel unit of the final NHWC → NCHW copy.
 const BAND_ROWS: usize = 16;
 
-/// Whether a convolution with geometry `g` takes the Winograd path, and with which tiling.
-pub(crate) fn choose(g: &ColGeom, cin: usize, cout: usize) -> Option<WinogradVariant> {
-    let fits = (g.kh, g.kw) == (3, 3)
+/// Whether Winograd can compute a convolution with geometry `g` at all.
+pub(crate) fn fits(g: &ColGeom) -> bool {
+    (g.kh, g.kw) == (3, 3)
         && g.stride == (1, 1)
         && g.dilation == (1, 1)
         && g.padding.0 <= 2
         && g.padding.1 <= 2
-        && cin >= 16
-        && cout >= 16
-        && g.ho >= 4
-        && g.wo >= 4;
-    fits.then_some(if g.ho >= 8 && g.wo >= 8 { WinogradVariant::F4 } else { WinogradVariant::F2 })
+}
+
+/// Whether a convolution with geometry `g` takes the Winograd path, and with which tiling.
+pub(crate) fn choose(g: &ColGeom, cin: usize, cout: usize) -> Option<WinogradVariant> {
+    let worth = cin >= 16 && cout >= 16 && g.ho >= 4 && g.wo >= 4;
+    (fits(g) && worth).then_some(if g.ho >= 8 && g.wo >= 8 {
+        WinogradVariant::F4
+    } else {
+        WinogradVariant::F2
+    })
+}
+
+/// What to apply to each output value on its way out: `relu?(v + bias[k])`.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Epilogue<'a> {
+    pub bias: Option<&'a [f32]>,
+    pub relu: bool,
 }
 
 /// Problem sizes of one Winograd call.
@@ -53,7 +65,7 @@ pub(crate) struct Problem {
 }
 
 /// Forward: `x` `[N, Cin, H, W]`, `weight` `[Cout, Cin, 3, 3]` into `out`
-/// `[N, Cout, H + 2p − 2, W + 2p − 2]` (no bias).
+/// `[N, Cout, H + 2p − 2, W + 2p − 2]`, with `epilogue` (bias, ReLU) applied.
 pub(crate) fn conv3x3(
     x: &[f32],
     weight: &[f32],
@@ -61,10 +73,11 @@ pub(crate) fn conv3x3(
     out: &mut [f32],
     ws: &mut Workspace,
     v: WinogradVariant,
+    epilogue: Epilogue,
 ) {
     match v {
-        WinogradVariant::F2 => run::<2, 4, F2>(x, weight, false, p, out, ws),
-        WinogradVariant::F4 => run::<4, 6, F4>(x, weight, false, p, out, ws),
+        WinogradVariant::F2 => run::<2, 4, F2>(x, weight, false, p, out, ws, epilogue),
+        WinogradVariant::F4 => run::<4, 6, F4>(x, weight, false, p, out, ws, epilogue),
     }
 }
 
@@ -88,8 +101,8 @@ pub(crate) fn conv3x3_backward_input(
         padding: (2 - p.padding.0, 2 - p.padding.1),
     };
     match v {
-        WinogradVariant::F2 => run::<2, 4, F2>(grad_out, weight, true, q, grad_in, ws),
-        WinogradVariant::F4 => run::<4, 6, F4>(grad_out, weight, true, q, grad_in, ws),
+        WinogradVariant::F2 => run::<2, 4, F2>(grad_out, weight, true, q, grad_in, ws, Epilogue::default()),
+        WinogradVariant::F4 => run::<4, 6, F4>(grad_out, weight, true, q, grad_in, ws, Epilogue::default()),
     }
 }
 
@@ -134,6 +147,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     p: Problem,
     out: &mut [f32],
     ws: &mut Workspace,
+    epilogue: Epilogue,
 ) {
     let (cp, kp) = (round_up(p.cin, LANES), round_up(p.cout, LANES));
     let (h, w) = (p.h, p.w);
@@ -231,7 +245,16 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
                 for r in 0..rows {
                     let y = bi * BAND_ROWS + r;
                     let src = &oh_ref[(n * ty * M + y) * row_len..][..wo * kp];
-                    to_planes(src, kp, kb * LANES, wo, r * wo, &mut dst);
+                    let bias = epilogue.bias.map(|b| &b[kb * LANES..]);
+                    to_planes(
+                        src,
+                        kp,
+                        kb * LANES,
+                        wo,
+                        r * wo,
+                        &mut dst,
+                        Epilogue { bias, relu: epilogue.relu },
+                    );
                 }
             });
         });
@@ -285,8 +308,17 @@ fn to_channels_innermost<'a>(
 }
 
 /// Copies lanes `k0..k0 + dst.len()` of a channels-innermost row `src` (`wo × kp`) into
-/// the planes `dst[e][at..at + wo]`, through 16×16 register tiles.
-fn to_planes(src: &[f32], kp: usize, k0: usize, wo: usize, at: usize, dst: &mut [&mut [f32]]) {
+/// the planes `dst[e][at..at + wo]`, through 16×16 register tiles, applying `epilogue`
+/// (its bias starts at lane `k0`).
+fn to_planes(
+    src: &[f32],
+    kp: usize,
+    k0: usize,
+    wo: usize,
+    at: usize,
+    dst: &mut [&mut [f32]],
+    epilogue: Epilogue,
+) {
     let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
     for xb in (0..wo).step_by(LANES) {
         let xn = LANES.min(wo - xb);
@@ -294,6 +326,15 @@ fn to_planes(src: &[f32], kp: usize, k0: usize, wo: usize, at: usize, dst: &mut 
             *r = src[(xb + xx) * kp + k0..][..LANES].try_into().expect("a lane is LANES long");
         }
         transpose16(&m, &mut t);
+        for (e, te) in t.iter_mut().enumerate().take(dst.len()) {
+            let b = epilogue.bias.map_or(0.0, |b| b[e]);
+            match (b != 0.0, epilogue.relu) {
+                (true, true) => te.iter_mut().for_each(|v| *v = (*v + b).max(0.0)),
+                (true, false) => te.iter_mut().for_each(|v| *v += b),
+                (false, true) => te.iter_mut().for_each(|v| *v = v.max(0.0)),
+                (false, false) => {}
+            }
+        }
         for (d, te) in dst.iter_mut().zip(&t) {
             if xn == LANES {
                 d[at + xb..at + xb + LANES].copy_from_slice(te);

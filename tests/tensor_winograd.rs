@@ -1,0 +1,80 @@
+//! The Winograd path (stride-1 3×3 layers with ≥ 16 channels): forward, fused bias/ReLU
+//! and input gradient against direct loops, its accuracy per variant, and buffer reuse.
+
+mod tensor_util;
+
+use pileseg::tensor::{
+    conv2d, conv2d_backward, conv2d_into, conv2d_into_with, Conv2dParams, ConvAlgo, ConvTranspose2dParams, Tensor,
+    Workspace,
+};
+use tensor_util::{conv2d_naive, conv_transpose2d_naive, random, rel_err};
+
+/// Sizes that are not multiples of the tile, paddings 0..2, channel counts that are not
+/// multiples of 16, batch 1 and several.
+const CASES: [(usize, usize, usize, usize, usize, usize); 5] =
+    [(1, 16, 16, 8, 8, 1), (3, 17, 20, 9, 13, 1), (2, 16, 33, 5, 6, 0), (1, 32, 16, 11, 7, 2), (2, 16, 16, 4, 30, 1)];
+
+#[test]
+fn forward_and_input_gradient_match_direct_loops() {
+    for (batch, cin, cout, h, w, pad) in CASES {
+        let p = Conv2dParams { padding: (pad, pad), ..Conv2dParams::default() };
+        let x = random(&[batch, cin, h, w], 41);
+        let wt = random(&[cout, cin, 3, 3], 42).scale(0.2);
+        let b = random(&[cout], 43);
+        let y = conv2d(&x, &wt, Some(&b), p).unwrap();
+        let e = rel_err(&y, &conv2d_naive(&x, &wt, Some(&b), p));
+        assert!(e < 2e-5, "forward {e} for {:?}", (batch, cin, cout, h, w, pad));
+        // the input gradient is the transposed convolution of the upstream gradient with
+        // the same weight buffer, read as [Cin_t = Cout, Cout_t = Cin, 3, 3]
+        let up = random(y.shape(), 44);
+        let gi = conv2d_backward(&x, &wt, &up, p, true, false).unwrap().input.unwrap();
+        let convt_p = ConvTranspose2dParams { padding: (pad, pad), ..ConvTranspose2dParams::default() };
+        let e = rel_err(&gi, &conv_transpose2d_naive(&up, &wt, None, convt_p));
+        assert!(e < 2e-5, "input grad {e} for {:?}", (batch, cin, cout, h, w, pad));
+    }
+}
+
+#[test]
+fn every_algorithm_with_fused_bias_and_relu() {
+    let (x, wt, b) = (random(&[2, 16, 9, 10], 51), random(&[24, 16, 3, 3], 52).scale(0.2), random(&[24], 53));
+    let p = Conv2dParams::same3x3();
+    let want = conv2d_naive(&x, &wt, Some(&b), p).relu();
+    let mut ws = Workspace::new();
+    for algo in [ConvAlgo::Auto, ConvAlgo::Im2col, ConvAlgo::WinogradF2, ConvAlgo::WinogradF4] {
+        let mut out = Tensor::zeros(&[1]);
+        conv2d_into_with(&x, &wt, Some(&b), p, &mut out, &mut ws, true, algo).unwrap();
+        assert!(rel_err(&out, &want) < 2e-5, "{algo:?}");
+    }
+    let strided = Conv2dParams { stride: (2, 2), ..p };
+    let mut out = Tensor::zeros(&[1]);
+    assert!(conv2d_into_with(&x, &wt, None, strided, &mut out, &mut ws, false, ConvAlgo::WinogradF4).is_err());
+}
+
+/// Max relative error (|err| / max |reference|) of each algorithm against f64 direct
+/// loops on a 64-channel layer; printed with `--nocapture` and bounded.
+#[test]
+fn winograd_accuracy_per_variant() {
+    let (x, wt) = (random(&[2, 64, 16, 16], 61), random(&[64, 64, 3, 3], 62).scale(1.0 / 24.0));
+    let p = Conv2dParams::same3x3();
+    let reference = conv2d_naive(&x, &wt, None, p);
+    let peak = reference.data().iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let mut ws = Workspace::new();
+    for (algo, bound) in [(ConvAlgo::Im2col, 2e-6), (ConvAlgo::WinogradF2, 5e-6), (ConvAlgo::WinogradF4, 5e-5)] {
+        let mut out = Tensor::zeros(&[1]);
+        conv2d_into_with(&x, &wt, None, p, &mut out, &mut ws, false, algo).unwrap();
+        let err = out.data().iter().zip(reference.data()).fold(0.0f32, |m, (a, b)| m.max((a - b).abs())) / peak;
+        println!("{algo:?}: max |err| / max |y| = {err:.2e}");
+        assert!(err < bound, "{algo:?}: {err}");
+    }
+}
+
+#[test]
+fn repeated_calls_reuse_the_buffers() {
+    let (x, wt) = (random(&[2, 16, 12, 12], 71), random(&[16, 16, 3, 3], 72));
+    let mut ws = Workspace::new();
+    let mut out = Tensor::zeros(&[1]);
+    conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();
+    let (held, ptr) = (ws.capacity(), out.data().as_ptr());
+    conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();
+    assert_eq!((ws.capacity(), out.data().as_ptr()), (held, ptr));
+}
