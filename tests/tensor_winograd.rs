@@ -1,18 +1,23 @@
-//! The Winograd path (stride-1 3×3 layers with ≥ 16 channels): forward, fused bias/ReLU
-//! and input gradient against direct loops, its accuracy per variant, and buffer reuse.
+//! The Winograd path (stride-1 3×3 layers with ≥ 16 channels): forward, fused bias/ReLU,
+//! input and weight gradients against direct loops, its accuracy per variant, and buffer reuse.
 
 mod tensor_util;
 
 use pileseg::tensor::{
-    conv2d, conv2d_backward, conv2d_into, conv2d_into_with, Conv2dParams, ConvAlgo, ConvTranspose2dParams, Tensor,
-    Workspace,
+    conv2d, conv2d_backward, conv2d_into, conv2d_into_with, Conv2dParams, ConvAlgo, ConvTranspose2dParams,
+    Tensor, Workspace,
 };
 use tensor_util::{conv2d_naive, conv_transpose2d_naive, random, rel_err};
 
 /// Sizes that are not multiples of the tile, paddings 0..2, channel counts that are not
 /// multiples of 16, batch 1 and several.
-const CASES: [(usize, usize, usize, usize, usize, usize); 5] =
-    [(1, 16, 16, 8, 8, 1), (3, 17, 20, 9, 13, 1), (2, 16, 33, 5, 6, 0), (1, 32, 16, 11, 7, 2), (2, 16, 16, 4, 30, 1)];
+const CASES: [(usize, usize, usize, usize, usize, usize); 5] = [
+    (1, 16, 16, 8, 8, 1),
+    (3, 17, 20, 9, 13, 1),
+    (2, 16, 33, 5, 6, 0),
+    (1, 32, 16, 11, 7, 2),
+    (2, 16, 16, 4, 30, 1),
+];
 
 #[test]
 fn forward_and_input_gradient_match_direct_loops() {
@@ -27,11 +32,36 @@ fn forward_and_input_gradient_match_direct_loops() {
         // the input gradient is the transposed convolution of the upstream gradient with
         // the same weight buffer, read as [Cin_t = Cout, Cout_t = Cin, 3, 3]
         let up = random(y.shape(), 44);
-        let gi = conv2d_backward(&x, &wt, &up, p, true, false).unwrap().input.unwrap();
+        let grads = conv2d_backward(&x, &wt, &up, p, true, false).unwrap();
+        let e = rel_err(&grads.weight, &weight_grad_naive(&x, &up, 3, pad));
+        assert!(e < 2e-5, "weight grad {e} for {:?}", (batch, cin, cout, h, w, pad));
+        let gi = grads.input.unwrap();
         let convt_p = ConvTranspose2dParams { padding: (pad, pad), ..ConvTranspose2dParams::default() };
         let e = rel_err(&gi, &conv_transpose2d_naive(&up, &wt, None, convt_p));
         assert!(e < 2e-5, "input grad {e} for {:?}", (batch, cin, cout, h, w, pad));
     }
+}
+
+/// `dW[k][c][i][j] = Σ_{n,y,x} dY[n][k][y][x] · X[n][c][y + i − p][x + j − p]` in f64.
+fn weight_grad_naive(x: &Tensor, up: &Tensor, k: usize, pad: usize) -> Tensor {
+    let [n, cin, h, w] = x.dims4("t").unwrap();
+    let [_, cout, ho, wo] = up.dims4("t").unwrap();
+    let mut dw = vec![0.0f64; cout * cin * k * k];
+    for (idx, v) in dw.iter_mut().enumerate() {
+        let (co, ci, i, j) = (idx / (cin * k * k), idx / (k * k) % cin, idx / k % k, idx % k);
+        for b in 0..n {
+            for y in 0..ho {
+                for xx in 0..wo {
+                    let (iy, ix) = ((y + i) as isize - pad as isize, (xx + j) as isize - pad as isize);
+                    if iy >= 0 && ix >= 0 && (iy as usize) < h && (ix as usize) < w {
+                        let xv = x.data()[((b * cin + ci) * h + iy as usize) * w + ix as usize];
+                        *v += f64::from(up.data()[((b * cout + co) * ho + y) * wo + xx]) * f64::from(xv);
+                    }
+                }
+            }
+        }
+    }
+    Tensor::from_vec(&[cout, cin, k, k], dw.into_iter().map(|v| v as f32).collect()).unwrap()
 }
 
 #[test]
@@ -59,10 +89,13 @@ fn winograd_accuracy_per_variant() {
     let reference = conv2d_naive(&x, &wt, None, p);
     let peak = reference.data().iter().fold(0.0f32, |m, v| m.max(v.abs()));
     let mut ws = Workspace::new();
-    for (algo, bound) in [(ConvAlgo::Im2col, 2e-6), (ConvAlgo::WinogradF2, 5e-6), (ConvAlgo::WinogradF4, 5e-5)] {
+    for (algo, bound) in
+        [(ConvAlgo::Im2col, 2e-6), (ConvAlgo::WinogradF2, 5e-6), (ConvAlgo::WinogradF4, 5e-5)]
+    {
         let mut out = Tensor::zeros(&[1]);
         conv2d_into_with(&x, &wt, None, p, &mut out, &mut ws, false, algo).unwrap();
-        let err = out.data().iter().zip(reference.data()).fold(0.0f32, |m, (a, b)| m.max((a - b).abs())) / peak;
+        let err =
+            out.data().iter().zip(reference.data()).fold(0.0f32, |m, (a, b)| m.max((a - b).abs())) / peak;
         println!("{algo:?}: max |err| / max |y| = {err:.2e}");
         assert!(err < bound, "{algo:?}: {err}");
     }

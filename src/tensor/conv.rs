@@ -5,6 +5,7 @@ use super::batch::{for_sample_chunks, sum_partials};
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
 use super::winograd::{self, Epilogue, Problem, WinogradVariant};
+use super::winograd_wgrad;
 use super::workspace::{with_thread_workspace, Workspace};
 use super::Tensor;
 use crate::{Error, Result};
@@ -276,17 +277,17 @@ fn backward_with(
         ));
     }
     let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
-    let winograd_input = need_input_grad && winograd::choose(&g, s.cin, s.cout).is_some();
-    if let (true, Some(gi)) = (winograd_input, grad_input.as_mut()) {
-        let variant = winograd::choose(&g, s.cin, s.cout).expect("checked above");
-        winograd::conv3x3_backward_input(
-            grad_output.data(),
-            weight.data(),
-            s.problem(),
-            gi.data_mut(),
-            ws,
-            variant,
-        );
+    let bias = need_bias_grad.then(|| bias_grad(grad_output.data(), s.batch, s.cout, g.cols()));
+    if let Some(variant) = winograd::choose(&g, s.cin, s.cout) {
+        let mut grad_weight = Tensor::zeros(weight.shape());
+        if s.batch > 0 {
+            let (go, x) = (grad_output.data(), input.data());
+            winograd_wgrad::conv3x3_weight_grad(x, go, s.problem(), grad_weight.data_mut(), ws, variant);
+            if let Some(gi) = grad_input.as_mut() {
+                winograd::conv3x3_backward_input(go, weight.data(), s.problem(), gi.data_mut(), ws, variant);
+            }
+        }
+        return Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias });
     }
     let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
     let pointwise = s.is_pointwise();
@@ -294,7 +295,7 @@ fn backward_with(
     let dw_len = s.cout * g.rows();
     let scratch = dw_len + 2 * col_len;
     let (x, wt, go) = (input.data(), weight.data(), grad_output.data());
-    let gi_slice = if winograd_input { None } else { grad_input.as_mut().map(Tensor::data_mut) };
+    let gi_slice = grad_input.as_mut().map(Tensor::data_mut);
     let chunks = for_sample_chunks(s.batch, gi_slice, in_per, ws, scratch, |samples, gi, buf, par| {
         let (dw, rest) = buf.split_at_mut(dw_len);
         let (col, colg) = rest.split_at_mut(col_len);
@@ -326,7 +327,6 @@ fn backward_with(
         sum_partials(ws, chunks, scratch, dw_len, &mut dwt);
         transpose_into(&dwt, g.rows(), s.cout, grad_weight.data_mut());
     }
-    let bias = need_bias_grad.then(|| bias_grad(go, s.batch, s.cout, g.cols()));
     Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias })
 }
 

@@ -14,6 +14,7 @@ mod reduce;
 mod upsample;
 mod winograd;
 mod winograd_tiles;
+mod winograd_wgrad;
 mod workspace;
 
 pub use channels::{concat_channels, concat_channels_into, split_channels};

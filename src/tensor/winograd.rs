@@ -23,7 +23,7 @@ pub enum WinogradVariant {
 }
 
 /// Tiles per block (one block: consecutive tile rows of one image).
-const BLOCK_TILES: usize = 64;
+pub(crate) const BLOCK_TILES: usize = 128;
 /// Output rows per parallel unit of the final NHWC → NCHW copy.
 const BAND_ROWS: usize = 16;
 
@@ -106,7 +106,7 @@ pub(crate) fn conv3x3_backward_input(
     }
 }
 
-fn round_up(v: usize, to: usize) -> usize {
+pub(crate) fn round_up(v: usize, to: usize) -> usize {
     v.div_ceil(to) * to
 }
 
@@ -276,7 +276,7 @@ fn transpose16(m: &[[f32; LANES]; LANES], t: &mut [[f32; LANES]; LANES]) {
 
 /// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost
 /// into `row` (`w × cp`, channels `cin..cp` zero), through 16×16 register tiles.
-fn to_channels_innermost<'a>(
+pub(crate) fn to_channels_innermost<'a>(
     plane: impl Fn(usize) -> &'a [f32],
     cin: usize,
     w: usize,

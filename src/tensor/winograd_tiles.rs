@@ -18,6 +18,8 @@ pub(crate) trait Tiling<const M: usize, const A: usize> {
     fn bt(d: &[Lane; A]) -> [Lane; A];
     /// `Aᵀ · m` along one axis, lane-wise.
     fn at(m: &[Lane; A]) -> [Lane; M];
+    /// `A · y` along one axis, lane-wise (the adjoint of [`Tiling::at`]).
+    fn a(y: &[Lane; M]) -> [Lane; A];
 }
 
 /// Lane-wise `f(a, b)`.
@@ -53,6 +55,11 @@ impl Tiling<2, 4> for F2 {
             zip(&zip(&m[0], &m[1], |a, b| a + b), &m[2], |a, b| a + b),
             zip(&zip(&m[1], &m[2], |a, b| a - b), &m[3], |a, b| a - b),
         ]
+    }
+
+    #[inline(always)]
+    fn a(y: &[Lane; 2]) -> [Lane; 4] {
+        [y[0], zip(&y[0], &y[1], |a, b| a + b), zip(&y[0], &y[1], |a, b| a - b), zip(&y[1], &y[1], |a, _| -a)]
     }
 }
 
@@ -97,6 +104,23 @@ impl Tiling<4, 6> for F4 {
             o[3][e] = b + 8.0 * d + m[5][e];
         }
         o
+    }
+
+    #[inline(always)]
+    fn a(y: &[Lane; 4]) -> [Lane; 6] {
+        let mut r = [[0.0f32; LANES]; 6];
+        for e in 0..LANES {
+            let (y0, y1, y2, y3) = (y[0][e], y[1][e], y[2][e], y[3][e]);
+            let (even, odd) = (y0 + y2, y1 + y3);
+            let (even4, odd2) = (y0 + 4.0 * y2, 2.0 * y1 + 8.0 * y3);
+            r[0][e] = y0;
+            r[1][e] = even + odd;
+            r[2][e] = even - odd;
+            r[3][e] = even4 + odd2;
+            r[4][e] = even4 - odd2;
+            r[5][e] = y3;
+        }
+        r
     }
 }
 
@@ -202,6 +226,66 @@ pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     }
 }
 
+/// Transform of the output-gradient tile whose top-left pixel is `(y0, x0)` of a
+/// `ho × wo × kp` image (zero outside): `A · dY · Aᵀ`, written to `mbar[(xi·tiles + tile)·kp + k]`.
+#[allow(clippy::needless_range_loop)] // reason: a picks row a of every column
+#[allow(clippy::too_many_arguments)] // reason: a kernel on plain slices and their geometry
+pub(crate) fn grad_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
+    grad: &[f32],
+    ho: usize,
+    wo: usize,
+    kp: usize,
+    (y0, x0): (usize, usize),
+    mbar: &mut [f32],
+    tile: usize,
+    tiles: usize,
+) {
+    for kc in (0..kp).step_by(LANES) {
+        let mut d = [[[0.0f32; LANES]; M]; M];
+        for (i, drow) in d.iter_mut().enumerate().take(ho.saturating_sub(y0)) {
+            for (j, dv) in drow.iter_mut().enumerate().take(wo.saturating_sub(x0)) {
+                let at = ((y0 + i) * wo + x0 + j) * kp + kc;
+                *dv = grad[at..at + LANES].try_into().expect("a lane is LANES long");
+            }
+        }
+        let mut cols = [[[0.0f32; LANES]; A]; M];
+        let mut tmp = [[0.0f32; LANES]; M];
+        for (j, col) in cols.iter_mut().enumerate() {
+            for (i, t) in tmp.iter_mut().enumerate() {
+                *t = d[i][j];
+            }
+            *col = T::a(&tmp);
+        }
+        for a in 0..A {
+            for (j, t) in tmp.iter_mut().enumerate() {
+                *t = cols[j][a];
+            }
+            let row = T::a(&tmp);
+            for (e, lane) in row.iter().enumerate() {
+                let at = ((a * A + e) * tiles + tile) * kp + kc;
+                mbar[at..at + LANES].copy_from_slice(lane);
+            }
+        }
+    }
+}
+
+/// The kernel gradient `Gᵀ · dU · G` (3×3, row-major) of one transformed-domain gradient.
+pub(crate) fn kernel_grad<const M: usize, const A: usize, T: Tiling<M, A>>(
+    du: &[[f32; A]; A],
+    g: &mut [f32; 9],
+) {
+    let mut t = [[0.0f32; 3]; A]; // t[a][j] = Σ_e dU[a][e] G[e][j]
+    for (a, row) in t.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..A).map(|e| du[a][e] * T::G[e][j]).sum();
+        }
+    }
+    for (ij, v) in g.iter_mut().enumerate() {
+        let (i, j) = (ij / 3, ij % 3);
+        *v = (0..A).map(|a| T::G[a][i] * t[a][j]).sum();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -229,6 +313,7 @@ mod tests {
         std::array::from_fn(|i| [if i == j { 1.0 } else { 0.0 }; LANES])
     }
 
+    #[allow(clippy::needless_range_loop)] // reason: i, j index two matrices at once
     fn check<const M: usize, const A: usize, T: Tiling<M, A>>(bt: &[[f32; A]; A], at: &[[f32; A]; M]) {
         for j in 0..A {
             let col = T::bt(&unit(j));
@@ -238,6 +323,12 @@ mod tests {
             let col = T::at(&unit(j));
             for i in 0..M {
                 assert!(col[i].iter().all(|&v| v == at[i][j]), "Aᵀ[{i}][{j}]");
+            }
+        }
+        for j in 0..M {
+            let col = T::a(&unit(j));
+            for i in 0..A {
+                assert!(col[i].iter().all(|&v| v == at[j][i]), "A[{i}][{j}]");
             }
         }
     }

@@ -1,0 +1,116 @@
+//! Winograd weight gradient of a stride-1 3×3 convolution.
+//!
+//! Forward per tile: `Y = Aᵀ [(G g Gᵀ) ⊙ (Bᵀ d B)] A`, summed over input channels. Hence
+//! `dL/dg = Σ_tiles Gᵀ [(A dY Aᵀ) ⊙ (Bᵀ d B)] G`: per transformed position `xi`, one GEMM
+//! `dU[xi] (Cout × Cin) += M̄[xi]ᵀ · V[xi]` over the tiles, then `Gᵀ dU G` per kernel.
+
+use rayon::prelude::*;
+
+use super::gemm::{gemm, Parallelism};
+use super::winograd::{round_up, to_channels_innermost, Problem, WinogradVariant, BLOCK_TILES};
+use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
+use super::workspace::Workspace;
+
+/// `dw` `[Cout, Cin, 3, 3]` = the weight gradient of a forward stride-1 3×3 convolution
+/// of `x` `[N, Cin, H, W]` with sizes `p`, given `grad_out` `[N, Cout, Ho, Wo]`.
+pub(crate) fn conv3x3_weight_grad(
+    x: &[f32],
+    grad_out: &[f32],
+    p: Problem,
+    dw: &mut [f32],
+    ws: &mut Workspace,
+    v: WinogradVariant,
+) {
+    match v {
+        WinogradVariant::F2 => run::<2, 4, F2>(x, grad_out, p, dw, ws),
+        WinogradVariant::F4 => run::<4, 6, F4>(x, grad_out, p, dw, ws),
+    }
+}
+
+/// Planes `[N, C, h, w]` to channels-innermost rows `[N·h][w × cp]`.
+fn nhwc(src: &[f32], batch: usize, channels: usize, h: usize, w: usize, cp: usize, dst: &mut [f32]) {
+    dst[..batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
+        let (n, y) = (r / h, r % h);
+        to_channels_innermost(|c| &src[((n * channels + c) * h + y) * w..][..w], channels, w, cp, row);
+    });
+}
+
+fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
+    x: &[f32],
+    grad_out: &[f32],
+    p: Problem,
+    dw: &mut [f32],
+    ws: &mut Workspace,
+) {
+    let (cp, kp) = (round_up(p.cin, LANES), round_up(p.cout, LANES));
+    let (h, w) = (p.h, p.w);
+    let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
+    let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
+    let mut xh = ws.take(1, p.batch * h * w * cp);
+    nhwc(x, p.batch, p.cin, h, w, cp, &mut xh);
+    let mut gh = ws.take(2, p.batch * ho * wo * kp);
+    nhwc(grad_out, p.batch, p.cout, ho, wo, kp, &mut gh);
+
+    let rows_per_block = BLOCK_TILES.div_ceil(tx).clamp(1, ty);
+    let blocks_per_image = ty.div_ceil(rows_per_block);
+    let blocks = p.batch * blocks_per_image;
+    let threads = rayon::current_num_threads().max(1);
+    let per_group = blocks.div_ceil(threads.min(blocks).max(1));
+    let groups = blocks.div_ceil(per_group);
+    let max_tiles = rows_per_block * tx;
+    let (v_len, m_len, du_len) = (A * A * max_tiles * cp, A * A * max_tiles * kp, A * A * kp * cp);
+    let scratch = du_len + v_len + m_len;
+    let (xh_ref, gh_ref) = (&xh[..], &gh[..]);
+    let bufs = ws.buffers(groups, scratch);
+    bufs.par_iter_mut().enumerate().for_each(|(gi, buf)| {
+        let (du, rest) = buf[..scratch].split_at_mut(du_len);
+        let (vbuf, mbuf) = rest.split_at_mut(v_len);
+        for (j, b) in (gi * per_group..((gi + 1) * per_group).min(blocks)).enumerate() {
+            let (n, g) = (b / blocks_per_image, b % blocks_per_image);
+            let ty0 = g * rows_per_block;
+            let tiles = ((ty0 + rows_per_block).min(ty) - ty0) * tx;
+            let image = &xh_ref[n * h * w * cp..][..h * w * cp];
+            let grad = &gh_ref[n * ho * wo * kp..][..ho * wo * kp];
+            for t in 0..tiles {
+                let (tyy, txx) = (ty0 + t / tx, t % tx);
+                let y0 = (tyy * M) as isize - p.padding.0 as isize;
+                let x0 = (txx * M) as isize - p.padding.1 as isize;
+                input_tile::<M, A, T>(image, h, w, cp, (y0, x0), vbuf, t, tiles);
+                grad_tile::<M, A, T>(grad, ho, wo, kp, (tyy * M, txx * M), mbuf, t, tiles);
+            }
+            for xi in 0..A * A {
+                let mx = &mbuf[xi * tiles * kp..][..tiles * kp];
+                let vx = &vbuf[xi * tiles * cp..][..tiles * cp];
+                gemm(
+                    kp,
+                    cp,
+                    tiles,
+                    mx,
+                    true,
+                    vx,
+                    false,
+                    &mut du[xi * kp * cp..][..kp * cp],
+                    j > 0,
+                    Parallelism::Seq,
+                );
+            }
+        }
+    });
+    let mut total = vec![0.0f32; du_len];
+    for b in &bufs[..groups] {
+        total.iter_mut().zip(&b[..du_len]).for_each(|(t, v)| *t += v);
+    }
+    let mut du = [[0.0f32; A]; A];
+    let mut g = [0.0f32; 9];
+    for k in 0..p.cout {
+        for c in 0..p.cin {
+            for (xi, v) in du.iter_mut().flatten().enumerate() {
+                *v = total[(xi * kp + k) * cp + c];
+            }
+            kernel_grad::<M, A, T>(&du, &mut g);
+            dw[(k * p.cin + c) * 9..][..9].copy_from_slice(&g);
+        }
+    }
+    ws.put(1, xh);
+    ws.put(2, gh);
+}
