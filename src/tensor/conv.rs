@@ -231,12 +231,17 @@ pub fn conv2d_into_with(
 
 /// Sum over batch and pixels of `grad_output` `[N, C, H, W]`: the bias gradient `[C]`.
 pub(crate) fn bias_grad(grad_output: &[f32], batch: usize, channels: usize, plane: usize) -> Tensor {
-    let mut gb = vec![0.0f32; channels];
-    for sample in grad_output.chunks_exact(channels * plane).take(batch) {
-        for (g, p) in gb.iter_mut().zip(sample.chunks_exact(plane)) {
-            *g += p.iter().map(|&v| f64::from(v)).sum::<f64>() as f32;
-        }
-    }
+    use rayon::prelude::*;
+    let gb = (0..channels)
+        .into_par_iter()
+        .map(|c| {
+            let planes = (0..batch).map(|n| &grad_output[(n * channels + c) * plane..][..plane]);
+            // f32 sums over runs of 256 vectorise; the runs are added in f64
+            let sum: f64 =
+                planes.flat_map(|p| p.chunks(256)).map(|ch| f64::from(ch.iter().sum::<f32>())).sum();
+            sum as f32
+        })
+        .collect();
     Tensor::from_vec(&[channels], gb).expect("bias gradient has one value per channel")
 }
 
