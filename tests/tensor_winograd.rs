@@ -9,24 +9,27 @@ use pileseg::tensor::{
 };
 use tensor_util::{conv2d_naive, conv_transpose2d_naive, random, rel_err};
 
-/// Sizes that are not multiples of the tile, paddings 0..2, channel counts that are not
-/// multiples of 16, batch 1 and several.
-const CASES: [(usize, usize, usize, usize, usize, usize); 5] = [
-    (1, 16, 16, 8, 8, 1),
-    (3, 17, 20, 9, 13, 1),
-    (2, 16, 33, 5, 6, 0),
-    (1, 32, 16, 11, 7, 2),
-    (2, 16, 16, 4, 30, 1),
+/// Layers the automatic choice sends to Winograd (the variant given): sizes that are not multiples of the tile, paddings 0..2, channel
+/// counts that are not multiples of 16, batch 1 and several.
+const CASES: [(usize, usize, usize, usize, usize, usize, ConvAlgo); 5] = [
+    (4, 16, 16, 26, 22, 1, ConvAlgo::WinogradF4),
+    (4, 17, 20, 25, 23, 0, ConvAlgo::WinogradF4),
+    (8, 16, 33, 16, 16, 1, ConvAlgo::WinogradF2),
+    (2, 32, 16, 30, 27, 2, ConvAlgo::WinogradF4),
+    (9, 16, 16, 6, 40, 1, ConvAlgo::WinogradF2),
 ];
 
 #[test]
 fn forward_and_input_gradient_match_direct_loops() {
-    for (batch, cin, cout, h, w, pad) in CASES {
+    for (batch, cin, cout, h, w, pad, algo) in CASES {
         let p = Conv2dParams { padding: (pad, pad), ..Conv2dParams::default() };
         let x = random(&[batch, cin, h, w], 41);
         let wt = random(&[cout, cin, 3, 3], 42).scale(0.2);
         let b = random(&[cout], 43);
         let y = conv2d(&x, &wt, Some(&b), p).unwrap();
+        let mut explicit = Tensor::zeros(&[1]);
+        conv2d_into_with(&x, &wt, Some(&b), p, &mut explicit, &mut Workspace::new(), false, algo).unwrap();
+        assert_eq!(y, explicit, "the automatic choice is {algo:?}");
         let e = rel_err(&y, &conv2d_naive(&x, &wt, Some(&b), p));
         assert!(e < 2e-5, "forward {e} for {:?}", (batch, cin, cout, h, w, pad));
         // the input gradient is the transposed convolution of the upstream gradient with
@@ -103,11 +106,14 @@ fn winograd_accuracy_per_variant() {
 
 #[test]
 fn repeated_calls_reuse_the_buffers() {
-    let (x, wt) = (random(&[2, 16, 12, 12], 71), random(&[16, 16, 3, 3], 72));
-    let mut ws = Workspace::new();
-    let mut out = Tensor::zeros(&[1]);
-    conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();
-    let (held, ptr) = (ws.capacity(), out.data().as_ptr());
-    conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();
-    assert_eq!((ws.capacity(), out.data().as_ptr()), (held, ptr));
+    // 12×12 goes to im2col, 32×32 to Winograd F4
+    for hw in [12, 32] {
+        let (x, wt) = (random(&[2, 16, hw, hw], 71), random(&[16, 16, 3, 3], 72));
+        let mut ws = Workspace::new();
+        let mut out = Tensor::zeros(&[1]);
+        conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();
+        let (held, ptr) = (ws.capacity(), out.data().as_ptr());
+        conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();
+        assert_eq!((ws.capacity(), out.data().as_ptr()), (held, ptr));
+    }
 }

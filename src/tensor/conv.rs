@@ -161,8 +161,10 @@ pub fn conv2d_into(
 /// How [`conv2d_into_with`] computes a convolution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ConvAlgo {
-    /// Winograd F(4×4) or F(2×2) for stride-1 3×3 layers with ≥ 16 channels in and out
-    /// (F(2×2) when the output is under 8 pixels high or wide), else im2col + GEMM.
+    /// Winograd for stride-1 3×3 layers with ≥ 16 channels in and out: F(4×4) when an
+    /// image has ≥ 32 output tiles of 4×4 and the batch ≥ 128, else F(2×2) when an image
+    /// has ≥ 32 tiles of 2×2 and the batch ≥ 512; otherwise im2col + GEMM (so small
+    /// batch-1 maps, e.g. 1×64×32×32, use im2col with a GEMM over both cores).
     Auto,
     /// im2col + GEMM (a 1×1 stride-1 layer is a plain GEMM).
     Im2col,
@@ -189,7 +191,7 @@ pub fn conv2d_into_with(
     check_bias("conv2d", bias, s.cout)?;
     let g = s.geom;
     let winograd = match algo {
-        ConvAlgo::Auto => winograd::choose(&g, s.cin, s.cout),
+        ConvAlgo::Auto => winograd::choose(&g, s.batch, s.cin, s.cout),
         ConvAlgo::Im2col => None,
         ConvAlgo::WinogradF2 | ConvAlgo::WinogradF4 => {
             if !winograd::fits(&g) {
@@ -283,7 +285,7 @@ fn backward_with(
     }
     let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
     let bias = need_bias_grad.then(|| bias_grad(grad_output.data(), s.batch, s.cout, g.cols()));
-    if let Some(variant) = winograd::choose(&g, s.cin, s.cout) {
+    if let Some(variant) = winograd::choose(&g, s.batch, s.cin, s.cout) {
         let mut grad_weight = Tensor::zeros(weight.shape());
         if s.batch > 0 {
             let (go, x) = (grad_output.data(), input.data());

@@ -23,7 +23,7 @@ pub enum WinogradVariant {
 }
 
 /// Tiles per block (one block: consecutive tile rows of one image).
-pub(crate) const BLOCK_TILES: usize = 128;
+const BLOCK_TILES: usize = 128;
 /// Output rows per parallel unit of the final NHWC → NCHW copy.
 const BAND_ROWS: usize = 16;
 
@@ -36,14 +36,29 @@ pub(crate) fn fits(g: &ColGeom) -> bool {
         && g.padding.1 <= 2
 }
 
-/// Whether a convolution with geometry `g` takes the Winograd path, and with which tiling.
-pub(crate) fn choose(g: &ColGeom, cin: usize, cout: usize) -> Option<WinogradVariant> {
-    let worth = cin >= 16 && cout >= 16 && g.ho >= 4 && g.wo >= 4;
-    (fits(g) && worth).then_some(if g.ho >= 8 && g.wo >= 8 {
-        WinogradVariant::F4
+/// Whether a convolution with geometry `g` over `batch` images takes the Winograd path,
+/// and with which tiling. Small tile counts make the per-position GEMMs too thin (and
+/// leave cores idle), so they go to im2col + GEMM instead.
+pub(crate) fn choose(g: &ColGeom, batch: usize, cin: usize, cout: usize) -> Option<WinogradVariant> {
+    if !fits(g) || cin < 16 || cout < 16 {
+        return None;
+    }
+    let per_image = |m: usize| g.ho.div_ceil(m) * g.wo.div_ceil(m);
+    if per_image(4) >= 32 && batch * per_image(4) >= 128 {
+        Some(WinogradVariant::F4)
+    } else if per_image(2) >= 32 && batch * per_image(2) >= 512 {
+        Some(WinogradVariant::F2)
     } else {
-        WinogradVariant::F2
-    })
+        None
+    }
+}
+
+/// Tile rows per block: about `BLOCK_TILES` tiles, but at least two blocks per worker
+/// when the batch has that many tile rows, so both cores work on one small image.
+pub(crate) fn rows_per_block(batch: usize, ty: usize, tx: usize) -> usize {
+    let threads = rayon::current_num_threads().max(1);
+    let balance = (batch * ty / (2 * threads)).max(1);
+    BLOCK_TILES.div_ceil(tx).min(balance).clamp(1, ty)
 }
 
 /// What to apply to each output value on its way out: `relu?(v + bias[k])`.
@@ -165,7 +180,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     });
 
     // blocks of tile rows, their output regions in the NHWC buffer
-    let rows_per_block = BLOCK_TILES.div_ceil(tx).clamp(1, ty);
+    let rows_per_block = rows_per_block(p.batch, ty, tx);
     let blocks_per_image = ty.div_ceil(rows_per_block);
     let blocks = p.batch * blocks_per_image;
     let row_len = tx * M * kp;

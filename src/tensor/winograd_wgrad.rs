@@ -7,7 +7,7 @@
 use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
-use super::winograd::{round_up, to_channels_innermost, Problem, WinogradVariant, BLOCK_TILES};
+use super::winograd::{round_up, rows_per_block, to_channels_innermost, Problem, WinogradVariant};
 use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
 use super::workspace::Workspace;
 
@@ -51,7 +51,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let mut gh = ws.take(2, p.batch * ho * wo * kp);
     nhwc(grad_out, p.batch, p.cout, ho, wo, kp, &mut gh);
 
-    let rows_per_block = BLOCK_TILES.div_ceil(tx).clamp(1, ty);
+    let rows_per_block = rows_per_block(p.batch, ty, tx);
     let blocks_per_image = ty.div_ceil(rows_per_block);
     let blocks = p.batch * blocks_per_image;
     let threads = rayon::current_num_threads().max(1);
