@@ -35,6 +35,25 @@ pub struct StereoRender {
 }
 
 /// A scene ready to render: its BVH, the rig, the projector's pattern and the settings.
+///
+/// ```
+/// use pileseg::geom::{cuboid, Quat, Transform, Vec3};
+/// use pileseg::stereo::render::unoccluded_pixel_count;
+/// use pileseg::stereo::{BinGeometry, Intrinsics, RenderSettings, Renderer, Scene, StereoRig};
+/// use std::sync::Arc;
+///
+/// let mut scene = Scene::new();
+/// scene.add_bin(&BinGeometry::default())?;
+/// let pose = Transform::new(Quat::IDENTITY, Vec3::new(0.0, 0.0, 0.03));
+/// let object = scene.add(Arc::new(cuboid(Vec3::splat(0.03))?), pose, Vec3::splat(1.0), 1, 0.7);
+/// let k = Intrinsics::from_hfov(80, 60, 45.0)?; // a small image keeps the doctest quick
+/// let rig = StereoRig::looking_down_at(k, 0.1, Vec3::new(0.0, 0.0, 1.0));
+/// let out = Renderer::new(&scene, &rig, &RenderSettings::default())?.render_stereo();
+/// let visible = out.labels.data.iter().filter(|&&l| l == 1).count();
+/// assert!(visible > 0 && visible == unoccluded_pixel_count(&scene, object, &rig.left())?);
+/// assert!((out.depth_m.get(40, 30) - 0.94).abs() < 1e-5); // the cube's top, 6 cm high
+/// # Ok::<(), pileseg::Error>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct Renderer {
     /// The scene's ray-tracing hierarchy.
