@@ -123,6 +123,9 @@ impl Scene {
             if !(inst.pose.translation.is_finite() && q.to_array().iter().all(|v| v.is_finite())) {
                 return Err(Error::invalid(what(), format!("pose {:?} is not finite", inst.pose)));
             }
+            if let Some(v) = inst.mesh.vertices.iter().position(|v| !v.is_finite()) {
+                return Err(Error::invalid(what(), format!("mesh vertex {v} is not finite")));
+            }
             if let Some(t) = inst
                 .mesh
                 .triangles

@@ -119,7 +119,8 @@ impl Bvh {
             // No nodes at all: traversal returns at once.
             return Bvh { nodes, triangles: Vec::new(), ids: Vec::new() };
         }
-        let root = build_node(&mut prims, 0, 0);
+        let (bounds, centroids) = bounds_of(&prims);
+        let root = build_node(&mut prims, 0, 0, bounds, centroids);
         flatten(&root, &mut nodes);
         let order = prims.iter().map(|p| p.index as usize);
         Bvh {
@@ -157,20 +158,24 @@ fn bounds_of(prims: &[PrimRef]) -> (Bounds, Bounds) {
 }
 
 /// The best SAH split as `(axis, bin boundary, cost)`, costs relative to the node's area.
+/// One pass bins the centroids along all three axes.
 fn best_split(prims: &[PrimRef], centroids: &Bounds) -> Option<(usize, usize, f32)> {
-    let mut best: Option<(usize, usize, f32)> = None;
-    for axis in 0..3 {
-        let (lo, hi) = (centroids.min.0[axis], centroids.max.0[axis]);
-        if hi <= lo {
-            continue;
+    let nb = bins_for(prims.len());
+    let lo = centroids.min.0;
+    let extent = (centroids.max - centroids.min).0;
+    let scale = extent.map(|e| if e > 0.0 { nb as f32 / e } else { 0.0 });
+    let mut bins = [[(Bounds::EMPTY, 0u32); BINS]; 3];
+    for p in prims {
+        for axis in 0..3 {
+            let b = (((p.centroid2(axis) - lo[axis]) * scale[axis]) as usize).min(nb - 1);
+            bins[axis][b].0.grow(p.min, p.max);
+            bins[axis][b].1 += 1;
         }
-        let nb = bins_for(prims.len());
-        let scale = nb as f32 / (hi - lo);
-        let mut bins = [(Bounds::EMPTY, 0u32); BINS];
-        for p in prims {
-            let b = (((p.centroid2(axis) - lo) * scale) as usize).min(nb - 1);
-            bins[b].0.grow(p.min, p.max);
-            bins[b].1 += 1;
+    }
+    let mut best: Option<(usize, usize, f32)> = None;
+    for (axis, bins) in bins.iter().enumerate() {
+        if extent[axis] <= 0.0 {
+            continue;
         }
         // Right-to-left sweep of areas × counts, then left-to-right with the cost.
         let mut right_cost = [0.0f32; BINS];
@@ -193,27 +198,42 @@ fn best_split(prims: &[PrimRef], centroids: &Bounds) -> Option<(usize, usize, f3
     best
 }
 
-/// In-place partition: elements satisfying `left` first; returns their count.
-fn partition(prims: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
+/// In-place partition: elements satisfying `left` first. Returns their count and the
+/// bounds and centroid bounds of both sides, gathered in the same pass.
+fn partition(prims: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> (usize, [(Bounds, Bounds); 2]) {
+    let mut sides = [(Bounds::EMPTY, Bounds::EMPTY); 2];
     let mut i = 0;
     for j in 0..prims.len() {
-        if left(&prims[j]) {
+        let p = prims[j];
+        let side = usize::from(!left(&p));
+        sides[side].0.grow(p.min, p.max);
+        let c2 = p.min + p.max;
+        sides[side].1.grow(c2, c2);
+        if side == 0 {
             prims.swap(i, j);
             i += 1;
         }
     }
-    i
+    (i, sides)
 }
 
-fn build_node(prims: &mut [PrimRef], first: usize, depth: usize) -> BuildNode {
-    let (bounds, centroids) = bounds_of(prims);
+/// Builds the subtree over `prims` (the triangles `first..first + prims.len()` of the
+/// final order), given their bounds and centroid bounds.
+fn build_node(
+    prims: &mut [PrimRef],
+    first: usize,
+    depth: usize,
+    bounds: Bounds,
+    centroids: Bounds,
+) -> BuildNode {
     let n = prims.len();
     let leaf = BuildNode::Leaf { bounds, first, count: n };
     if n == 1 {
         return leaf;
     }
     let split = if depth < SAH_MAX_DEPTH { best_split(prims, &centroids) } else { None };
-    let (axis, mid) = match split {
+    let mut parts = None;
+    let axis = match split {
         Some((axis, boundary, cost)) => {
             let split_cost = TRAVERSAL_COST + cost / bounds.half_area().max(f32::MIN_POSITIVE);
             if n <= MAX_LEAF && split_cost >= n as f32 {
@@ -222,33 +242,41 @@ fn build_node(prims: &mut [PrimRef], first: usize, depth: usize) -> BuildNode {
             let (lo, hi) = (centroids.min.0[axis], centroids.max.0[axis]);
             let nb = bins_for(n);
             let scale = nb as f32 / (hi - lo);
-            let mid =
+            let (mid, sides) =
                 partition(prims, |p| (((p.centroid2(axis) - lo) * scale) as usize).min(nb - 1) < boundary);
-            (axis, mid)
+            if mid > 0 && mid < n {
+                parts = Some((mid, sides));
+            }
+            axis
         }
         None => {
             if n <= MAX_LEAF {
                 return leaf;
             }
-            // Coincident centroids or the depth limit: split at the object median.
-            let e = centroids.max - centroids.min;
-            let axis = if e.0[0] >= e.0[1] && e.0[0] >= e.0[2] {
+            // Coincident centroids or the depth limit: split at the object median below.
+            let e = (centroids.max - centroids.min).0;
+            if e[0] >= e[1] && e[0] >= e[2] {
                 0
-            } else if e.0[1] >= e.0[2] {
+            } else if e[1] >= e[2] {
                 1
             } else {
                 2
-            };
-            prims.select_nth_unstable_by(n / 2, |a, b| a.centroid2(axis).total_cmp(&b.centroid2(axis)));
-            (axis, n / 2)
+            }
         }
     };
-    let mid = if mid == 0 || mid == n { n / 2 } else { mid };
+    let (mid, [(lb, lc), (rb, rc)]) = parts.unwrap_or_else(|| {
+        prims.select_nth_unstable_by(n / 2, |a, b| a.centroid2(axis).total_cmp(&b.centroid2(axis)));
+        let (l, r) = prims.split_at(n / 2);
+        (n / 2, [bounds_of(l), bounds_of(r)])
+    });
     let (left, right) = prims.split_at_mut(mid);
     let children = if n >= PARALLEL_MIN {
-        rayon::join(|| build_node(left, first, depth + 1), || build_node(right, first + mid, depth + 1))
+        rayon::join(
+            || build_node(left, first, depth + 1, lb, lc),
+            || build_node(right, first + mid, depth + 1, rb, rc),
+        )
     } else {
-        (build_node(left, first, depth + 1), build_node(right, first + mid, depth + 1))
+        (build_node(left, first, depth + 1, lb, lc), build_node(right, first + mid, depth + 1, rb, rc))
     };
     BuildNode::Interior { bounds, axis, children: Box::new([children.0, children.1]) }
 }

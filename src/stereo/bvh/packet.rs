@@ -10,7 +10,7 @@
 )]
 
 use super::build::{Bvh, MAX_DEPTH};
-use super::ray::{Hit, Ray, Vec3f};
+use super::ray::{fmax, fmin, Hit, Ray, Vec3f};
 use super::triangle::RayPre;
 
 /// Rays per packet.
@@ -203,8 +203,8 @@ fn slab_any(min: &[f32; 3], max: &[f32; 3], pre: &PacketPre, t_max: &[f32; LANES
         for i in 0..LANES {
             let t0 = min[axis] * inv[i] - oi[i];
             let t1 = max[axis] * inv[i] - oi[i];
-            t_near[i] = t_near[i].max(t0.min(t1));
-            t_far[i] = t_far[i].min(t0.max(t1) * super::traverse::SLAB_WIDEN);
+            t_near[i] = fmax(t_near[i], fmin(t0, t1));
+            t_far[i] = fmin(t_far[i], fmax(t0, t1) * super::traverse::SLAB_WIDEN);
         }
     }
     let mut any = false;

@@ -3,6 +3,27 @@
 use crate::geom::Vec3;
 use std::ops::{Add, Mul, Sub};
 
+/// `min(a, b)` as one `minss` instruction (`b` if either is NaN); the ray tracer's inputs
+/// are finite, so it needs no NaN care.
+#[inline(always)]
+pub(crate) fn fmin(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `max(a, b)` as one `maxss` instruction (`b` if either is NaN).
+#[inline(always)]
+pub(crate) fn fmax(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// A 3-vector of `f32`: the ray tracer works in single precision for speed.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vec3f(pub [f32; 3]);
@@ -49,15 +70,15 @@ impl Vec3f {
             self
         }
     }
-    /// Component-wise minimum.
+    /// Component-wise minimum (for finite inputs).
     #[inline]
     pub fn min(self, o: Vec3f) -> Vec3f {
-        Vec3f([self.0[0].min(o.0[0]), self.0[1].min(o.0[1]), self.0[2].min(o.0[2])])
+        Vec3f([fmin(self.0[0], o.0[0]), fmin(self.0[1], o.0[1]), fmin(self.0[2], o.0[2])])
     }
-    /// Component-wise maximum.
+    /// Component-wise maximum (for finite inputs).
     #[inline]
     pub fn max(self, o: Vec3f) -> Vec3f {
-        Vec3f([self.0[0].max(o.0[0]), self.0[1].max(o.0[1]), self.0[2].max(o.0[2])])
+        Vec3f([fmax(self.0[0], o.0[0]), fmax(self.0[1], o.0[1]), fmax(self.0[2], o.0[2])])
     }
 }
 

@@ -4,7 +4,7 @@
 //! stops at the first blocker (shadow rays).
 
 use super::build::{Bvh, Node, MAX_DEPTH};
-use super::ray::{Hit, Ray, Vec3f};
+use super::ray::{fmax, fmin, Hit, Ray, Vec3f};
 use super::triangle::{intersect, RayPre};
 
 /// Widening of the slab exit distance that covers `f32` rounding (pbrt's `1 + 2γ₃`).
@@ -19,8 +19,8 @@ pub(crate) fn slab(node: &Node, pre: &RayPre, t_max: f32) -> bool {
     for axis in 0..3 {
         let t0 = node.min[axis] * inv[axis] - oi[axis];
         let t1 = node.max[axis] * inv[axis] - oi[axis];
-        t_near = t_near.max(t0.min(t1));
-        t_far = t_far.min(t0.max(t1) * SLAB_WIDEN);
+        t_near = fmax(t_near, fmin(t0, t1));
+        t_far = fmin(t_far, fmax(t0, t1) * SLAB_WIDEN);
     }
     t_near <= t_far
 }
