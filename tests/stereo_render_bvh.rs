@@ -178,3 +178,28 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_bench_scene_is_as_specified_and_traces_like_brute_force() {
+    let scene = pileseg::stereo::bench_scene::bench_scene30(7).unwrap();
+    assert_eq!(scene.instances.len(), 31);
+    for (i, inst) in scene.instances.iter().take(30).enumerate() {
+        let n = inst.mesh.triangles.len();
+        if i % 2 == 0 {
+            assert_eq!(n, 5120);
+        } else {
+            assert!((1996..=4996).contains(&n), "hull {i}: {n} triangles");
+        }
+        assert_eq!(inst.label as usize, i + 1);
+    }
+    let bvh = scene.build_bvh().unwrap();
+    let camera = pileseg::stereo::bench_scene::bench_camera(640, 480);
+    let mut rng = StdRng::seed_from_u64(1);
+    for _ in 0..300 {
+        let (o, d) = camera.ray(rng.random_range(0.0..640.0), rng.random_range(0.0..480.0));
+        let ray = Ray::new(o, d);
+        let (fast, slow) = (bvh.intersect(&ray), bvh.intersect_brute_force(&ray));
+        assert_eq!(fast.map(|h| h.t), slow.map(|h| h.t));
+        assert!(fast.is_some(), "the floor catches every primary ray");
+    }
+}
