@@ -14,6 +14,7 @@ use crate::stereo::scene::Scene;
 use crate::{Raster, Result};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use std::sync::Arc;
 
 /// Shadow rays start this far off the surface (metres), along its normal.
 const SHADOW_OFFSET_M: f32 = 2e-5;
@@ -59,8 +60,8 @@ pub struct Renderer {
     /// The scene's ray-tracing hierarchy.
     pub bvh: Bvh,
     rig: StereoRig,
-    projector: Camera,
-    pattern: DotPattern,
+    projector: ProjectorF32,
+    pattern: Arc<DotPattern>,
     settings: RenderSettings,
     albedo: Vec<f32>,
     labels: Vec<u16>,
@@ -69,24 +70,32 @@ pub struct Renderer {
 impl Renderer {
     /// Validates everything, builds the scene's BVH and draws the projector's pattern.
     pub fn new(scene: &Scene, rig: &StereoRig, settings: &RenderSettings) -> Result<Renderer> {
-        let pattern = DotPattern::new(&rig.projector)?;
+        let pattern = Arc::new(DotPattern::new(&rig.projector)?);
         Renderer::with_pattern(scene, rig, settings, pattern)
     }
 
     /// As [`Renderer::new`] with a pattern already drawn (the pattern only depends on the
-    /// projector, so a dataset draws it once).
+    /// projector, so a dataset draws it once and shares it). The pattern should be the one
+    /// of `rig.projector`; its size must match the projector's pattern size.
     pub fn with_pattern(
         scene: &Scene,
         rig: &StereoRig,
         settings: &RenderSettings,
-        pattern: DotPattern,
+        pattern: Arc<DotPattern>,
     ) -> Result<Renderer> {
         rig.validate()?;
         settings.validate()?;
+        let (pw, ph) = (rig.projector.pattern_width, rig.projector.pattern_height);
+        if pattern.image.size() != (pw, ph) {
+            return Err(crate::Error::shape(
+                "renderer pattern",
+                format!("pattern {}x{} vs projector {pw}x{ph}", pattern.image.width, pattern.image.height),
+            ));
+        }
         Ok(Renderer {
             bvh: scene.build_bvh()?,
             rig: *rig,
-            projector: rig.projector_camera()?,
+            projector: ProjectorF32::new(&rig.projector_camera()?, rig.projector.power),
             pattern,
             settings: *settings,
             albedo: scene.albedos(),
@@ -194,21 +203,56 @@ impl Renderer {
     /// `None` when the point faces away, lies outside the pattern or between dots.
     #[inline]
     fn projector_light(&self, p: Vec3f, n: Vec3f) -> Option<(f32, Ray)> {
-        let origin = Vec3f::from_f64(self.projector.pose.translation);
+        let origin = self.projector.origin;
         let to_projector = origin - p;
         let dist2 = to_projector.dot(to_projector);
         let cos = n.dot(to_projector) / dist2.sqrt();
         if cos <= 0.0 {
             return None;
         }
-        let (pu, pv) = self.projector.project(p.to_f64())?;
-        let dots = self.pattern.sample(pu as f32, pv as f32);
+        let (pu, pv) = self.projector.project(p)?;
+        let dots = self.pattern.sample(pu, pv);
         if dots <= 0.0 {
             return None;
         }
         let start = p + n * SHADOW_OFFSET_M;
         let shadow = Ray { origin: start, direction: origin - start, t_max: 1.0 - 1e-4 };
-        Some((self.rig.projector.power as f32 * dots * cos / dist2, shadow))
+        Some((self.projector.power * dots * cos / dist2, shadow))
+    }
+}
+
+/// The projector as the shading loop uses it, in `f32`.
+#[derive(Clone, Copy, Debug)]
+struct ProjectorF32 {
+    origin: Vec3f,
+    /// Rows of the world → projector rotation.
+    rows: [Vec3f; 3],
+    focal: [f32; 2],
+    centre: [f32; 2],
+    power: f32,
+}
+
+impl ProjectorF32 {
+    fn new(camera: &Camera, power: f64) -> ProjectorF32 {
+        let m = camera.pose.rotation.to_matrix();
+        // The inverse rotation is the transpose: its rows are the columns of `m`.
+        let column = |j: usize| Vec3f::new(m[0][j] as f32, m[1][j] as f32, m[2][j] as f32);
+        let k = camera.intrinsics;
+        ProjectorF32 {
+            origin: Vec3f::from_f64(camera.pose.translation),
+            rows: [column(0), column(1), column(2)],
+            focal: [k.fx as f32, k.fy as f32],
+            centre: [k.cx as f32, k.cy as f32],
+            power: power as f32,
+        }
+    }
+
+    /// Pattern coordinates of world point `p`, or `None` behind the projector.
+    #[inline]
+    fn project(&self, p: Vec3f) -> Option<(f32, f32)> {
+        let d = p - self.origin;
+        let (x, y, z) = (self.rows[0].dot(d), self.rows[1].dot(d), self.rows[2].dot(d));
+        (z > 0.0).then(|| (self.focal[0] * x / z + self.centre[0], self.focal[1] * y / z + self.centre[1]))
     }
 }
 
@@ -218,4 +262,23 @@ fn mix(a: u64, b: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Vec3;
+
+    #[test]
+    fn the_f32_projector_projects_like_the_camera() {
+        let rig = StereoRig::default();
+        let camera = rig.projector_camera().unwrap();
+        let fast = ProjectorF32::new(&camera, 1.0);
+        for p in [Vec3::new(0.1, -0.2, 0.0), Vec3::new(-0.3, 0.25, 0.15), Vec3::new(0.0, 0.0, 0.5)] {
+            let (u, v) = camera.project(p).unwrap();
+            let (fu, fv) = fast.project(Vec3f::from_f64(p)).unwrap();
+            assert!((f64::from(fu) - u).abs() < 1e-3 && (f64::from(fv) - v).abs() < 1e-3);
+        }
+        assert!(fast.project(Vec3f::new(0.0, 0.0, 2.0)).is_none());
+    }
 }
