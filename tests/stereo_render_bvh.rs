@@ -203,3 +203,31 @@ fn the_bench_scene_is_as_specified_and_traces_like_brute_force() {
         assert!(fast.is_some(), "the floor catches every primary ray");
     }
 }
+
+#[test]
+fn the_two_level_bvh_finds_the_same_hits_as_the_flat_one() {
+    use pileseg::stereo::bvh::TwoLevelBvh;
+    let scene = pileseg::stereo::bench_scene::bench_scene30(3).unwrap();
+    let flat = scene.build_bvh().unwrap();
+    let two = TwoLevelBvh::build(&scene).unwrap();
+    let camera = pileseg::stereo::bench_scene::bench_camera(640, 480);
+    let mut rng = StdRng::seed_from_u64(2);
+    let (mut same_instance, mut total) = (0, 0);
+    for _ in 0..200 {
+        let mut packet = RayPacket::default();
+        let (x0, y0) = (rng.random_range(0.0..636.0), rng.random_range(0.0..476.0));
+        for lane in 0..LANES {
+            let (o, d) = camera.ray(x0 + (lane % 4) as f64, y0 + (lane / 4) as f64);
+            packet.set(lane, &Ray::new(o, d));
+        }
+        let (a, b) = (flat.intersect_packet(&packet), two.intersect_packet(&packet));
+        for lane in 0..LANES {
+            let (a, b) = (a[lane].unwrap(), b[lane].unwrap());
+            assert!((a.t - b.t).abs() < 1e-5, "{a:?} vs {b:?}");
+            same_instance += usize::from(a.instance == b.instance);
+            total += 1;
+        }
+    }
+    // Different rounding in the local frames may flip exact ties between touching objects.
+    assert!(same_instance as f64 > 0.999 * total as f64, "{same_instance} of {total}");
+}

@@ -41,6 +41,19 @@ pub(crate) struct Node {
     pub axis: u16,
 }
 
+impl Node {
+    /// The children of interior node `index` as `(near, far)` for a ray whose direction
+    /// has negative components `dir_neg`: near is the one on the ray's side of the split.
+    #[inline(always)]
+    pub(crate) fn near_far(&self, index: usize, dir_neg: &[bool; 3]) -> (usize, usize) {
+        if dir_neg[self.axis as usize] {
+            (self.offset as usize, index + 1)
+        } else {
+            (index + 1, self.offset as usize)
+        }
+    }
+}
+
 /// A bounding volume hierarchy over world-space triangles, with per-triangle ids.
 #[derive(Clone, Debug)]
 pub struct Bvh {

@@ -6,7 +6,9 @@ mod packet;
 mod ray;
 mod traverse;
 mod triangle;
+mod two_level;
 
 pub use build::Bvh;
 pub use packet::{RayPacket, LANES};
 pub use ray::{Hit, Ray, Vec3f};
+pub use two_level::TwoLevelBvh;

@@ -64,19 +64,19 @@ impl RayPacket {
 }
 
 /// Per-lane constants of the traversal and of the watertight test.
-struct PacketPre {
+pub(super) struct PacketPre {
     inv: [[f32; LANES]; 3],
     org_inv: [[f32; LANES]; 3],
     /// The sheared-frame axes shared by all lanes.
     k: [usize; 3],
     shear: [[f32; LANES]; 3],
     /// Visit order of children, from the first active lane.
-    dir_neg: [bool; 3],
+    pub(super) dir_neg: [bool; 3],
 }
 
 impl PacketPre {
     /// `None` when the active lanes do not share the watertight test's axis permutation.
-    fn new(p: &RayPacket) -> Option<PacketPre> {
+    pub(super) fn new(p: &RayPacket) -> Option<PacketPre> {
         let first = RayPre::new(&p.ray(p.active.iter().position(|&a| a)?));
         let mut pre = PacketPre {
             inv: [[0.0; LANES]; 3],
@@ -143,7 +143,7 @@ impl Bvh {
 
     /// The shared walk. Closest-hit mode shrinks `t_max` to each hit; any-hit mode sets a
     /// blocked lane's `t_max` to −∞ (it stops) and returns once every lane has stopped.
-    fn traverse_packet(
+    pub(super) fn traverse_packet(
         &self,
         packet: &RayPacket,
         pre: &PacketPre,
@@ -172,11 +172,7 @@ impl Bvh {
                         return;
                     }
                 } else {
-                    let (near, far) = if pre.dir_neg[n.axis as usize] {
-                        (n.offset as usize, node + 1)
-                    } else {
-                        (node + 1, n.offset as usize)
-                    };
+                    let (near, far) = n.near_far(node, &pre.dir_neg);
                     stack[sp] = far as u32;
                     sp += 1;
                     node = near;
@@ -195,7 +191,7 @@ impl Bvh {
 /// Whether any lane enters the box before its `t_max` (same arithmetic as the single-ray
 /// slab test).
 #[inline(always)]
-fn slab_any(min: &[f32; 3], max: &[f32; 3], pre: &PacketPre, t_max: &[f32; LANES]) -> bool {
+pub(super) fn slab_any(min: &[f32; 3], max: &[f32; 3], pre: &PacketPre, t_max: &[f32; LANES]) -> bool {
     let mut t_near = [0.0f32; LANES];
     let mut t_far = *t_max;
     for axis in 0..3 {

@@ -49,11 +49,7 @@ impl Bvh {
                         }
                     }
                 } else {
-                    let (near, far) = if pre.dir_neg[n.axis as usize] {
-                        (n.offset as usize, node + 1)
-                    } else {
-                        (node + 1, n.offset as usize)
-                    };
+                    let (near, far) = n.near_far(node, &pre.dir_neg);
                     stack[sp] = far as u32;
                     sp += 1;
                     node = near;

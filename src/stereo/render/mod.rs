@@ -12,7 +12,9 @@ mod tiles;
 
 pub use ir::{DepthLabels, Renderer, StereoRender};
 pub use pattern::DotPattern;
-pub use primary::{cast_primary, cast_primary_single_ray, depth_and_labels, unoccluded_pixel_count};
+pub use primary::{
+    cast_primary, cast_primary_single_ray, cast_primary_two_level, depth_and_labels, unoccluded_pixel_count,
+};
 pub use sensor::read_pixel;
 pub use settings::RenderSettings;
 pub use tiles::TILE;

@@ -3,7 +3,7 @@
 
 use super::tiles::{render_blocks, render_pixels, BLOCK};
 use crate::geom::Vec3;
-use crate::stereo::bvh::{Bvh, Hit, Ray, RayPacket, LANES};
+use crate::stereo::bvh::{Bvh, Hit, Ray, RayPacket, TwoLevelBvh, LANES};
 use crate::stereo::camera::Camera;
 use crate::stereo::scene::Scene;
 use crate::{Error, Raster, Result};
@@ -50,15 +50,23 @@ pub(crate) fn depth_of(hit: Option<&Hit>, cos: f64) -> f32 {
     hit.map_or(f32::INFINITY, |h| (f64::from(h.t) * cos) as f32)
 }
 
+/// Pixel-centre packets of every 4×4 block through `trace`, in parallel over tiles.
+fn cast_blocks(
+    camera: &Camera,
+    trace: impl Fn(&RayPacket) -> [Option<Hit>; LANES] + Sync,
+) -> Raster<Option<Hit>> {
+    let k = camera.intrinsics;
+    render_blocks(k.width, k.height, |_| (), |x0, y0, _| trace(&block_rays(camera, x0, y0, |_| (0.0, 0.0)).0))
+}
+
 /// The closest hit of every pixel-centre ray, in parallel over tiles, as 4×4 packets.
 pub fn cast_primary(bvh: &Bvh, camera: &Camera) -> Raster<Option<Hit>> {
-    let k = camera.intrinsics;
-    render_blocks(
-        k.width,
-        k.height,
-        |_| (),
-        |x0, y0, _| bvh.intersect_packet(&block_rays(camera, x0, y0, |_| (0.0, 0.0)).0),
-    )
+    cast_blocks(camera, |p| bvh.intersect_packet(p))
+}
+
+/// [`cast_primary`] through the two-level BVH (kept to compare the two structures).
+pub fn cast_primary_two_level(bvh: &TwoLevelBvh, camera: &Camera) -> Raster<Option<Hit>> {
+    cast_blocks(camera, |p| bvh.intersect_packet(p))
 }
 
 /// [`cast_primary`] one ray at a time (the same hits; kept to measure what packets gain).
