@@ -16,12 +16,7 @@ pub fn census_transform(image: &Raster<u8>, window_width: usize, window_height: 
     assert!(window_width % 2 == 1 && window_height % 2 == 1 && window_width * window_height <= 65);
     let (w, h) = image.size();
     let (rx, ry) = (window_width / 2, window_height / 2);
-    let padded_width = w + 2 * rx;
-    let padded_row = |y: i64| -> Vec<u8> {
-        let row = image.row(y.clamp(0, h as i64 - 1) as usize);
-        (0..padded_width).map(|px| row[(px as i64 - rx as i64).clamp(0, w as i64 - 1) as usize]).collect()
-    };
-    let padded: Vec<Vec<u8>> = (0..h + 2 * ry).map(|py| padded_row(py as i64 - ry as i64)).collect();
+    let padded = padded_rows(image, rx, ry);
     let mut codes = Raster::filled(w, h, 0u64);
     if w == 0 {
         return codes;
@@ -43,30 +38,54 @@ pub fn census_transform(image: &Raster<u8>, window_width: usize, window_height: 
     codes
 }
 
+/// The image rows `-ry..h + ry`, each extended by `rx` columns on both sides, border
+/// pixels repeated.
+fn padded_rows(image: &Raster<u8>, rx: usize, ry: usize) -> Vec<Vec<u8>> {
+    let (w, h) = image.size();
+    let padded_row = |y: i64| -> Vec<u8> {
+        let row = image.row(y.clamp(0, h as i64 - 1) as usize);
+        (0..w + 2 * rx).map(|px| row[(px as i64 - rx as i64).clamp(0, w as i64 - 1) as usize]).collect()
+    };
+    (0..h + 2 * ry).map(|py| padded_row(py as i64 - ry as i64)).collect()
+}
+
 /// The grey-level range (max − min) of each pixel's `window_width × window_height`
 /// window (clipped at the border): 0 where the window is flat, which census cannot match.
 pub fn window_range(image: &Raster<u8>, window_width: usize, window_height: usize) -> Raster<u8> {
     let (w, h) = image.size();
     let (rx, ry) = (window_width / 2, window_height / 2);
-    let mut low = Raster::filled(w, h, 0u8);
-    let mut high = low.clone();
-    for y in 0..h {
-        let row = image.row(y);
-        for x in 0..w {
-            let span = &row[x.saturating_sub(rx)..(x + rx + 1).min(w)];
-            *low.get_mut(x, y) = span.iter().copied().min().unwrap_or(0);
-            *high.get_mut(x, y) = span.iter().copied().max().unwrap_or(0);
-        }
-    }
+    // Repeating the border pixels leaves the minimum and maximum of a clipped window as
+    // they are, and makes every pass a plain element-wise min/max of shifted rows.
+    let padded = padded_rows(image, rx, ry);
+    let (low, high): (Vec<Vec<u8>>, Vec<Vec<u8>>) = padded
+        .iter()
+        .map(|row| {
+            let (mut lo, mut hi) = (row[..w].to_vec(), row[..w].to_vec());
+            for ox in 1..window_width {
+                for ((l, u), &v) in lo.iter_mut().zip(hi.iter_mut()).zip(&row[ox..ox + w]) {
+                    *l = (*l).min(v);
+                    *u = (*u).max(v);
+                }
+            }
+            (lo, hi)
+        })
+        .unzip();
     let mut range = Raster::filled(w, h, 0u8);
-    for y in 0..h {
-        let rows = y.saturating_sub(ry)..(y + ry + 1).min(h);
-        for x in 0..w {
-            let lo = rows.clone().map(|yy| *low.get(x, yy)).min().unwrap_or(0);
-            let hi = rows.clone().map(|yy| *high.get(x, yy)).max().unwrap_or(0);
-            *range.get_mut(x, y) = hi - lo;
-        }
+    if w == 0 {
+        return range;
     }
+    range.data.par_chunks_mut(w).enumerate().for_each(|(y, out)| {
+        let (mut lo, mut hi) = (low[y].clone(), high[y].clone());
+        for oy in 1..window_height {
+            for (((l, u), &a), &b) in lo.iter_mut().zip(hi.iter_mut()).zip(&low[y + oy]).zip(&high[y + oy]) {
+                *l = (*l).min(a);
+                *u = (*u).max(b);
+            }
+        }
+        for ((r, l), u) in out.iter_mut().zip(&lo).zip(&hi) {
+            *r = u - l;
+        }
+    });
     range
 }
 

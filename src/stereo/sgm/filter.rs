@@ -67,6 +67,14 @@ pub fn median3x3(disparity: &Raster<f32>) -> Raster<f32> {
             if !value.is_finite() {
                 continue;
             }
+            if x > 0 && x + 1 < w && y > 0 && y + 1 < h {
+                let rows = [disparity.row(y - 1), disparity.row(y), disparity.row(y + 1)];
+                let full: [f32; 9] = std::array::from_fn(|i| rows[i / 3][x + i % 3 - 1]);
+                if full.iter().all(|v| v.is_finite()) {
+                    *value = median9(full);
+                    continue;
+                }
+            }
             let mut n = 0;
             for yy in y.saturating_sub(1)..(y + 2).min(h) {
                 for xx in x.saturating_sub(1)..(x + 2).min(w) {
@@ -83,6 +91,38 @@ pub fn median3x3(disparity: &Raster<f32>) -> Raster<f32> {
         }
     });
     out
+}
+
+/// The median of nine values by a 19-exchange network (Paeth; Devillard's `opt_med9`).
+#[inline]
+fn median9(mut p: [f32; 9]) -> f32 {
+    const PAIRS: [(usize, usize); 19] = [
+        (1, 2),
+        (4, 5),
+        (7, 8),
+        (0, 1),
+        (3, 4),
+        (6, 7),
+        (1, 2),
+        (4, 5),
+        (7, 8),
+        (0, 3),
+        (5, 8),
+        (4, 7),
+        (3, 6),
+        (1, 4),
+        (2, 5),
+        (4, 7),
+        (4, 2),
+        (6, 4),
+        (4, 2),
+    ];
+    for (a, b) in PAIRS {
+        let (lo, hi) = (p[a].min(p[b]), p[a].max(p[b]));
+        p[a] = lo;
+        p[b] = hi;
+    }
+    p[4]
 }
 
 #[cfg(test)]
@@ -103,6 +143,20 @@ mod tests {
         // The 9-pixel ramp region stays; {20, 20.5} (2 pixels) and {30} go.
         assert_eq!(map.data.iter().filter(|v| v.is_finite()).count(), 9);
         assert!(map.data[3].is_infinite() && map.data[8].is_infinite() && map.data[14].is_infinite());
+    }
+
+    #[test]
+    fn median_network_agrees_with_sorting() {
+        let mut state = 12345u64;
+        for _ in 0..2000 {
+            let values: [f32; 9] = std::array::from_fn(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((state >> 40) % 17) as f32 * 0.5
+            });
+            let mut sorted = values;
+            sorted.sort_by(f32::total_cmp);
+            assert_eq!(median9(values), sorted[4], "{values:?}");
+        }
     }
 
     #[test]

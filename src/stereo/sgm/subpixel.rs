@@ -16,33 +16,76 @@ pub fn refine_subpixel(left: &Raster<u8>, right: &Raster<u8>, disparity: &mut Ra
     if w == 0 || radius == 0 {
         return;
     }
-    let r = radius as i64;
-    let clamp_x = |x: i64| x.clamp(0, w as i64 - 1) as usize;
     disparity.data.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        let rows = y.saturating_sub(radius)..(y + radius + 1).min(h);
         for (x, value) in row.iter_mut().enumerate() {
             if !value.is_finite() {
                 continue;
             }
             let d = value.round() as i64;
-            let (mut sum_left, mut sum_right, mut ssd) = (0i64, [0i64; 3], [0i64; 3]);
-            let mut n = 0i64;
-            for yy in (y as i64 - r).max(0)..=(y as i64 + r).min(h as i64 - 1) {
-                let (lrow, rrow) = (left.row(yy as usize), right.row(yy as usize));
-                for dx in -r..=r {
-                    let a = lrow[clamp_x(x as i64 + dx)] as i64;
-                    sum_left += a;
-                    n += 1;
-                    for (k, shift) in (-1..=1).enumerate() {
-                        let b = rrow[clamp_x(x as i64 + dx - d - shift)] as i64;
-                        sum_right[k] += b;
-                        ssd[k] += (a - b) * (a - b);
+            let (x0, x1) = (x as i64 - radius as i64, x as i64 + radius as i64);
+            let sums = if x0 - d > 0 && x1 - d + 1 < w as i64 && x0 >= 0 && x1 < w as i64 {
+                let (lx, rx) = (x0 as usize, (x0 - d - 1) as usize);
+                let rows = rows.clone().map(|yy| (&left.row(yy)[lx..], &right.row(yy)[rx..]));
+                match radius {
+                    1 => window_sums::<3>(rows),
+                    2 => window_sums::<5>(rows),
+                    3 => window_sums::<7>(rows),
+                    _ => window_sums::<9>(rows),
+                }
+            } else {
+                // At the border: the same sums over clamped coordinates.
+                let clamp = |x: i64| x.clamp(0, w as i64 - 1) as usize;
+                let mut sums = (0, 0, [0; 3], [0; 3]);
+                for yy in rows.clone() {
+                    let (lrow, rrow) = (left.row(yy), right.row(yy));
+                    for (j, xx) in (x0..=x1).enumerate() {
+                        let a = lrow[clamp(xx)] as i32;
+                        sums.0 += 1;
+                        sums.1 += a;
+                        for k in 0..3 {
+                            let b = rrow[clamp(x0 - d - 1 + (j + k) as i64)] as i32;
+                            sums.2[k] += b;
+                            sums.3[k] += (a - b) * (a - b);
+                        }
                     }
                 }
-            }
-            let zssd = |k: usize| ssd[k] as f64 - ((sum_left - sum_right[k]) as f64).powi(2) / n as f64;
-            *value = d as f32 + parabola_offset_f64(zssd(0), zssd(1), zssd(2)) as f32;
+                sums
+            };
+            let zssd = |k: usize| {
+                let (n, sum_left, sum_right, ssd) =
+                    (sums.0 as f64, sums.1 as f64, sums.2[k] as f64, sums.3[k] as f64);
+                ssd - (sum_left - sum_right) * (sum_left - sum_right) / n
+            };
+            // sums index k = 0, 1, 2 is right offset +1, 0, -1 from x - d: disparity d + 1, d, d - 1.
+            *value = d as f32 + parabola_offset_f64(zssd(2), zssd(1), zssd(0)) as f32;
         }
     });
+}
+
+/// For window rows `(l, r)` (the first `N` values of `l` and `N + 2` of `r` are used):
+/// the count of left values, their sum, and for each shift `k ∈ 0..3` the sum of
+/// `r[j + k]` and of `(l[j] - r[j + k])²`. `N` is a constant so the loops unroll.
+#[inline]
+fn window_sums<'a, const N: usize>(
+    rows: impl Iterator<Item = (&'a [u8], &'a [u8])>,
+) -> (i32, i32, [i32; 3], [i32; 3]) {
+    let (mut n, mut sum_left, mut sum_right, mut ssd) = (0i32, 0i32, [0i32; 3], [0i32; 3]);
+    for (l, r) in rows {
+        let l: [u8; N] = l[..N].try_into().expect("N left values");
+        let r = &r[..N + 2];
+        n += N as i32;
+        for j in 0..N {
+            let a = l[j] as i32;
+            sum_left += a;
+            for k in 0..3 {
+                let b = r[j + k] as i32;
+                sum_right[k] += b;
+                ssd[k] += (a - b) * (a - b);
+            }
+        }
+    }
+    (n, sum_left, sum_right, ssd)
 }
 
 #[cfg(test)]
