@@ -62,18 +62,41 @@ pub fn median3x3(disparity: &Raster<f32>) -> Raster<f32> {
         return out;
     }
     out.data.par_chunks_mut(w).enumerate().for_each(|(y, out_row)| {
+        // Interior pixels: the median network over the whole row at once, on order-keeping
+        // integer keys (vectorises); kept where all nine values are finite.
+        let mut done = vec![false; w];
+        if y > 0 && y + 1 < h && w > 2 {
+            let rows = [disparity.row(y - 1), disparity.row(y), disparity.row(y + 1)];
+            let mut lanes: [Vec<i32>; 9] = std::array::from_fn(|i| {
+                rows[i / 3][i % 3..i % 3 + w - 2].iter().map(|&v| order_key(v)).collect()
+            });
+            let mut largest = lanes[0].clone();
+            for lane in &lanes[1..] {
+                for (m, &k) in largest.iter_mut().zip(lane) {
+                    *m = (*m).max(k);
+                }
+            }
+            for (a, b) in MEDIAN9_PAIRS {
+                let (lo, hi) = lanes.split_at_mut(b.max(a));
+                let (first, second) = if a < b { (&mut lo[a], &mut hi[0]) } else { (&mut hi[0], &mut lo[b]) };
+                for (p, q) in first.iter_mut().zip(second.iter_mut()) {
+                    let (small, large) = ((*p).min(*q), (*p).max(*q));
+                    *p = small;
+                    *q = large;
+                }
+            }
+            let infinite = order_key(f32::INFINITY);
+            for x in 1..w - 1 {
+                if largest[x - 1] < infinite {
+                    out_row[x] = from_order_key(lanes[4][x - 1]);
+                    done[x] = true;
+                }
+            }
+        }
         let mut window = [0f32; 9];
         for (x, value) in out_row.iter_mut().enumerate() {
-            if !value.is_finite() {
+            if done[x] || !value.is_finite() {
                 continue;
-            }
-            if x > 0 && x + 1 < w && y > 0 && y + 1 < h {
-                let rows = [disparity.row(y - 1), disparity.row(y), disparity.row(y + 1)];
-                let full: [f32; 9] = std::array::from_fn(|i| rows[i / 3][x + i % 3 - 1]);
-                if full.iter().all(|v| v.is_finite()) {
-                    *value = median9(full);
-                    continue;
-                }
             }
             let mut n = 0;
             for yy in y.saturating_sub(1)..(y + 2).min(h) {
@@ -93,31 +116,31 @@ pub fn median3x3(disparity: &Raster<f32>) -> Raster<f32> {
     out
 }
 
-/// The median of nine values by a 19-exchange network (Paeth; Devillard's `opt_med9`).
+/// An `i32` that orders like the float (for non-NaN values).
 #[inline]
+fn order_key(v: f32) -> i32 {
+    let bits = v.to_bits() as i32;
+    bits ^ ((bits >> 31) & 0x7fff_ffff)
+}
+
+/// The inverse of [`order_key`].
+#[inline]
+fn from_order_key(key: i32) -> f32 {
+    f32::from_bits((key ^ ((key >> 31) & 0x7fff_ffff)) as u32)
+}
+
+/// The compare-exchange pairs of Paeth's median-of-9 network (Devillard's `opt_med9`):
+/// after them, element 4 is the median.
+#[rustfmt::skip]
+const MEDIAN9_PAIRS: [(usize, usize); 19] = [
+    (1, 2), (4, 5), (7, 8), (0, 1), (3, 4), (6, 7), (1, 2), (4, 5), (7, 8), (0, 3),
+    (5, 8), (4, 7), (3, 6), (1, 4), (2, 5), (4, 7), (4, 2), (6, 4), (4, 2),
+];
+
+/// The median of nine values by the network of [`MEDIAN9_PAIRS`].
+#[cfg(test)]
 fn median9(mut p: [f32; 9]) -> f32 {
-    const PAIRS: [(usize, usize); 19] = [
-        (1, 2),
-        (4, 5),
-        (7, 8),
-        (0, 1),
-        (3, 4),
-        (6, 7),
-        (1, 2),
-        (4, 5),
-        (7, 8),
-        (0, 3),
-        (5, 8),
-        (4, 7),
-        (3, 6),
-        (1, 4),
-        (2, 5),
-        (4, 7),
-        (4, 2),
-        (6, 4),
-        (4, 2),
-    ];
-    for (a, b) in PAIRS {
+    for (a, b) in MEDIAN9_PAIRS {
         let (lo, hi) = (p[a].min(p[b]), p[a].max(p[b]));
         p[a] = lo;
         p[b] = hi;
@@ -143,6 +166,54 @@ mod tests {
         // The 9-pixel ramp region stays; {20, 20.5} (2 pixels) and {30} go.
         assert_eq!(map.data.iter().filter(|v| v.is_finite()).count(), 9);
         assert!(map.data[3].is_infinite() && map.data[8].is_infinite() && map.data[14].is_infinite());
+    }
+
+    #[test]
+    fn median_matches_a_direct_sort_on_a_random_map() {
+        let (w, h) = (31, 17);
+        let mut state = 99u64;
+        let data = (0..w * h)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let r = (state >> 33) % 100;
+                if r < 15 {
+                    f32::INFINITY
+                } else {
+                    r as f32 * 0.37 - 9.0
+                }
+            })
+            .collect();
+        let map = Raster::from_vec(w, h, data).unwrap();
+        let filtered = median3x3(&map);
+        for y in 0..h {
+            for x in 0..w {
+                let centre = *map.get(x, y);
+                let mut window: Vec<f32> = (y.saturating_sub(1)..(y + 2).min(h))
+                    .flat_map(|yy| (x.saturating_sub(1)..(x + 2).min(w)).map(move |xx| (xx, yy)))
+                    .map(|(xx, yy)| *map.get(xx, yy))
+                    .filter(|v| v.is_finite())
+                    .collect();
+                window.sort_by(f32::total_cmp);
+                let n = window.len();
+                let expected = if !centre.is_finite() {
+                    f32::INFINITY
+                } else if n % 2 == 1 {
+                    window[n / 2]
+                } else {
+                    0.5 * (window[n / 2 - 1] + window[n / 2])
+                };
+                assert_eq!(filtered.get(x, y).to_bits(), expected.to_bits(), "({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
+    fn order_keys_sort_like_floats() {
+        let values = [f32::NEG_INFINITY, -3.5, -0.0, 0.0, 1e-9, 2.25, 64.0, f32::INFINITY];
+        for pair in values.windows(2) {
+            assert!(order_key(pair[0]) <= order_key(pair[1]), "{pair:?}");
+            assert_eq!(from_order_key(order_key(pair[0])).to_bits(), pair[0].to_bits());
+        }
     }
 
     #[test]

@@ -24,15 +24,15 @@ pub fn refine_subpixel(left: &Raster<u8>, right: &Raster<u8>, disparity: &mut Ra
             }
             let d = value.round() as i64;
             let (x0, x1) = (x as i64 - radius as i64, x as i64 + radius as i64);
-            let sums = if x0 - d > 0 && x1 - d + 1 < w as i64 && x0 >= 0 && x1 < w as i64 {
+            // The fast path reads LANES left and LANES + 2 right values per window row.
+            let n = 2 * radius + 1;
+            let inside = x0 >= 0
+                && x0 - d > 0
+                && x0 + LANES as i64 <= w as i64
+                && x0 - d - 1 + LANES as i64 + 2 <= w as i64;
+            let sums = if inside && n <= LANES {
                 let (lx, rx) = (x0 as usize, (x0 - d - 1) as usize);
-                let rows = rows.clone().map(|yy| (&left.row(yy)[lx..], &right.row(yy)[rx..]));
-                match radius {
-                    1 => window_sums::<3>(rows),
-                    2 => window_sums::<5>(rows),
-                    3 => window_sums::<7>(rows),
-                    _ => window_sums::<9>(rows),
-                }
+                window_sums(n, rows.clone().map(|yy| (&left.row(yy)[lx..], &right.row(yy)[rx..])))
             } else {
                 // At the border: the same sums over clamped coordinates.
                 let clamp = |x: i64| x.clamp(0, w as i64 - 1) as usize;
@@ -63,34 +63,84 @@ pub fn refine_subpixel(left: &Raster<u8>, right: &Raster<u8>, disparity: &mut Ra
     });
 }
 
-/// For window rows `(l, r)` (the first `N` values of `l` and `N + 2` of `r` are used):
-/// the count of left values, their sum, and for each shift `k ∈ 0..3` the sum of
-/// `r[j + k]` and of `(l[j] - r[j + k])²`. `N` is a constant so the loops unroll.
+/// Window width handled by the vectorised sums (radius up to 3).
+const LANES: usize = 8;
+
+/// For window rows `(l, r)` (`l` at least `LANES` values, `r` at least `LANES + 2`; only
+/// the first `n <= LANES` of `l` count): the count of left values, their sum, and for each
+/// shift `k ∈ 0..3` the sum of `r[j + k]` and of `(l[j] - r[j + k])²` over `j < n`. The
+/// sums run on `LANES`-wide arrays with the unused lanes masked, so they vectorise.
 #[inline]
-fn window_sums<'a, const N: usize>(
+fn window_sums<'a>(
+    n: usize,
     rows: impl Iterator<Item = (&'a [u8], &'a [u8])>,
 ) -> (i32, i32, [i32; 3], [i32; 3]) {
-    let (mut n, mut sum_left, mut sum_right, mut ssd) = (0i32, 0i32, [0i32; 3], [0i32; 3]);
+    let mask: [i32; LANES] = std::array::from_fn(|j| if j < n { -1 } else { 0 });
+    let (mut count, mut sum_left) = (0i32, [0i32; LANES]);
+    let (mut sum_right, mut ssd) = ([[0i32; LANES]; 3], [[0i32; LANES]; 3]);
     for (l, r) in rows {
-        let l: [u8; N] = l[..N].try_into().expect("N left values");
-        let r = &r[..N + 2];
-        n += N as i32;
-        for j in 0..N {
-            let a = l[j] as i32;
-            sum_left += a;
-            for k in 0..3 {
-                let b = r[j + k] as i32;
-                sum_right[k] += b;
-                ssd[k] += (a - b) * (a - b);
+        count += n as i32;
+        let l: [i32; LANES] = std::array::from_fn(|j| l[j] as i32 & mask[j]);
+        let r = &r[..LANES + 2];
+        for j in 0..LANES {
+            sum_left[j] += l[j];
+        }
+        for k in 0..3 {
+            for j in 0..LANES {
+                let b = r[j + k] as i32 & mask[j];
+                let diff = l[j] - b;
+                sum_right[k][j] += b;
+                ssd[k][j] += diff * diff;
             }
         }
     }
-    (n, sum_left, sum_right, ssd)
+    let total = |v: &[i32; LANES]| v.iter().sum::<i32>();
+    (count, total(&sum_left), sum_right.each_ref().map(total), ssd.each_ref().map(total))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_and_border_paths_agree_with_a_direct_evaluation() {
+        let (w, h) = (37, 11);
+        let mut state = 7u64;
+        let mut noise = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) as u32
+        };
+        let left = Raster::from_vec(w, h, (0..w * h).map(|_| (noise() % 256) as u8).collect()).unwrap();
+        let right = Raster::from_vec(w, h, (0..w * h).map(|_| (noise() % 256) as u8).collect()).unwrap();
+        let start = Raster::from_vec(w, h, (0..w * h).map(|_| (noise() % 9) as f32 - 1.0).collect()).unwrap();
+        for radius in 1..=3usize {
+            let mut refined = start.clone();
+            refine_subpixel(&left, &right, &mut refined, radius);
+            for y in 0..h {
+                for x in 0..w {
+                    let d = *start.get(x, y) as i64;
+                    let r = radius as i64;
+                    let clamp = |v: i64, n: usize| v.clamp(0, n as i64 - 1) as usize;
+                    let zssd = |disp: i64| {
+                        let (mut n, mut sl, mut sr, mut ssd) = (0.0, 0.0, 0.0, 0.0);
+                        for yy in (y as i64 - r).max(0)..=(y as i64 + r).min(h as i64 - 1) {
+                            for dx in -r..=r {
+                                let a = *left.get(clamp(x as i64 + dx, w), yy as usize) as f64;
+                                let b = *right.get(clamp(x as i64 + dx - disp, w), yy as usize) as f64;
+                                n += 1.0;
+                                sl += a;
+                                sr += b;
+                                ssd += (a - b) * (a - b);
+                            }
+                        }
+                        ssd - (sl - sr) * (sl - sr) / n
+                    };
+                    let expected = d as f32 + parabola_offset_f64(zssd(d - 1), zssd(d), zssd(d + 1)) as f32;
+                    assert_eq!(*refined.get(x, y), expected, "({x}, {y}) radius {radius}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn recovers_a_half_pixel_shift_of_a_smooth_ramp_pattern() {
