@@ -24,15 +24,14 @@ pub fn refine_subpixel(left: &Raster<u8>, right: &Raster<u8>, disparity: &mut Ra
             }
             let d = value.round() as i64;
             let (x0, x1) = (x as i64 - radius as i64, x as i64 + radius as i64);
-            // The fast path reads LANES left and LANES + 2 right values per window row.
-            let n = 2 * radius + 1;
-            let inside = x0 >= 0
-                && x0 - d > 0
-                && x0 + LANES as i64 <= w as i64
-                && x0 - d - 1 + LANES as i64 + 2 <= w as i64;
-            let sums = if inside && n <= LANES {
+            let sums = if x0 - d > 0 && x1 - d + 1 < w as i64 && x0 >= 0 && x1 < w as i64 {
                 let (lx, rx) = (x0 as usize, (x0 - d - 1) as usize);
-                window_sums(n, rows.clone().map(|yy| (&left.row(yy)[lx..], &right.row(yy)[rx..])))
+                let rows = rows.clone().map(|yy| (&left.row(yy)[lx..], &right.row(yy)[rx..]));
+                match radius {
+                    1 => window_sums::<3>(rows),
+                    2 => window_sums::<5>(rows),
+                    _ => window_sums::<7>(rows),
+                }
             } else {
                 // At the border: the same sums over clamped coordinates.
                 let clamp = |x: i64| x.clamp(0, w as i64 - 1) as usize;
@@ -63,39 +62,29 @@ pub fn refine_subpixel(left: &Raster<u8>, right: &Raster<u8>, disparity: &mut Ra
     });
 }
 
-/// Window width handled by the vectorised sums (radius up to 3).
-const LANES: usize = 8;
-
-/// For window rows `(l, r)` (`l` at least `LANES` values, `r` at least `LANES + 2`; only
-/// the first `n <= LANES` of `l` count): the count of left values, their sum, and for each
-/// shift `k ∈ 0..3` the sum of `r[j + k]` and of `(l[j] - r[j + k])²` over `j < n`. The
-/// sums run on `LANES`-wide arrays with the unused lanes masked, so they vectorise.
+/// For window rows `(l, r)` (the first `N` values of `l` and `N + 2` of `r` are used):
+/// the count of left values, their sum, and for each shift `k ∈ 0..3` the sum of
+/// `r[j + k]` and of `(l[j] - r[j + k])²`. `N` is a constant so the loops unroll.
 #[inline]
-fn window_sums<'a>(
-    n: usize,
+fn window_sums<'a, const N: usize>(
     rows: impl Iterator<Item = (&'a [u8], &'a [u8])>,
 ) -> (i32, i32, [i32; 3], [i32; 3]) {
-    let mask: [i32; LANES] = std::array::from_fn(|j| if j < n { -1 } else { 0 });
-    let (mut count, mut sum_left) = (0i32, [0i32; LANES]);
-    let (mut sum_right, mut ssd) = ([[0i32; LANES]; 3], [[0i32; LANES]; 3]);
+    let (mut n, mut sum_left, mut sum_right, mut ssd) = (0i32, 0i32, [0i32; 3], [0i32; 3]);
     for (l, r) in rows {
-        count += n as i32;
-        let l: [i32; LANES] = std::array::from_fn(|j| l[j] as i32 & mask[j]);
-        let r = &r[..LANES + 2];
-        for j in 0..LANES {
-            sum_left[j] += l[j];
-        }
-        for k in 0..3 {
-            for j in 0..LANES {
-                let b = r[j + k] as i32 & mask[j];
-                let diff = l[j] - b;
-                sum_right[k][j] += b;
-                ssd[k][j] += diff * diff;
+        let l: [u8; N] = l[..N].try_into().expect("N left values");
+        let r = &r[..N + 2];
+        n += N as i32;
+        for j in 0..N {
+            let a = l[j] as i32;
+            sum_left += a;
+            for k in 0..3 {
+                let b = r[j + k] as i32;
+                sum_right[k] += b;
+                ssd[k] += (a - b) * (a - b);
             }
         }
     }
-    let total = |v: &[i32; LANES]| v.iter().sum::<i32>();
-    (count, total(&sum_left), sum_right.each_ref().map(total), ssd.each_ref().map(total))
+    (n, sum_left, sum_right, ssd)
 }
 
 #[cfg(test)]
