@@ -143,3 +143,31 @@ fn bad_inputs_are_errors() {
         match_pair(&Raster::filled(1, 1, 0u8), &Raster::filled(1, 1, 0u8), &SgmParams::default()).is_err()
     );
 }
+
+#[test]
+fn depth_goes_through_the_rig_and_invalid_stays_invalid() {
+    use pileseg::geom::Vec3;
+    use pileseg::stereo::sgm::match_depth;
+    use pileseg::stereo::{Intrinsics, StereoRig};
+    let (w, h) = (96, 48);
+    let rig = StereoRig::looking_down_at(Intrinsics::centred(w, h, 80.0), 0.05, Vec3::new(0.0, 0.0, 1.0));
+    let scene = shifted_pair(w, h, 8.0, 11);
+    let (disparity, depth) =
+        match_depth(&scene.left, &scene.right, &rig, &SgmParams::with_range(0, 16)).unwrap();
+    let mut invalid = 0;
+    for (d, z) in disparity.data.iter().zip(&depth.data) {
+        assert!(!z.is_nan() && *z != 0.0);
+        if d.is_finite() {
+            assert!((z - 80.0 * 0.05 / d).abs() < 1e-5, "d {d} z {z}");
+        } else {
+            invalid += 1;
+            assert!(z.is_infinite());
+        }
+    }
+    // Near the left border, where the right pixel falls outside the image, some are.
+    assert!(invalid >= 3 * h);
+    let interior = (5..h - 5).flat_map(|y| (21..w - 5).map(move |x| (x, y)));
+    assert!(interior.into_iter().all(|(x, y)| (depth.get(x, y) - 0.5).abs() < 0.01));
+    let small = Raster::filled(w - 1, h, 0u8);
+    assert!(match_depth(&small, &small, &rig, &SgmParams::with_range(0, 16)).is_err());
+}
