@@ -12,41 +12,38 @@ pub fn remove_speckles(disparity: &mut Raster<f32>, max_size: usize, max_step: f
         return;
     }
     let (w, h) = disparity.size();
-    const UNSEEN: u32 = u32::MAX;
-    let mut region = vec![UNSEEN; w * h];
-    let mut regions = 0u32;
-    let mut stack = Vec::new();
-    let mut members = Vec::new();
-    for start in 0..w * h {
-        if region[start] != UNSEEN || !disparity.data[start].is_finite() {
+    // A copy framed by one invalid pixel on every side: every pixel of the image has four
+    // neighbours at fixed offsets, so the flood fill needs no bounds tests or divisions.
+    let pw = w + 2;
+    let mut framed = vec![f32::INFINITY; pw * (h + 2)];
+    for y in 0..h {
+        framed[(y + 1) * pw + 1..][..w].copy_from_slice(disparity.row(y));
+    }
+    let mut seen = vec![false; framed.len()];
+    let mut stack: Vec<usize> = Vec::new();
+    let mut members: Vec<usize> = Vec::new();
+    for start in 0..framed.len() {
+        if seen[start] || !framed[start].is_finite() {
             continue;
         }
-        let id = regions;
-        regions += 1;
-        region[start] = id;
+        seen[start] = true;
         stack.push(start);
         members.clear();
         while let Some(p) = stack.pop() {
             members.push(p);
-            let (x, y) = (p % w, p / w);
-            let here = disparity.data[p];
-            let neighbours = [
-                (x > 0).then(|| p - 1),
-                (x + 1 < w).then(|| p + 1),
-                (y > 0).then(|| p - w),
-                (y + 1 < h).then(|| p + w),
-            ];
-            for q in neighbours.into_iter().flatten() {
-                let there = disparity.data[q];
-                if region[q] == UNSEEN && there.is_finite() && (there - here).abs() <= max_step {
-                    region[q] = id;
+            let here = framed[p];
+            for q in [p - 1, p + 1, p - pw, p + pw] {
+                let there = framed[q];
+                if !seen[q] && there.is_finite() && (there - here).abs() <= max_step {
+                    seen[q] = true;
                     stack.push(q);
                 }
             }
         }
         if members.len() <= max_size {
             for &p in &members {
-                disparity.data[p] = f32::INFINITY;
+                let (x, y) = (p % pw - 1, p / pw - 1);
+                *disparity.get_mut(x, y) = f32::INFINITY;
             }
         }
     }
@@ -166,6 +163,57 @@ mod tests {
         // The 9-pixel ramp region stays; {20, 20.5} (2 pixels) and {30} go.
         assert_eq!(map.data.iter().filter(|v| v.is_finite()).count(), 9);
         assert!(map.data[3].is_infinite() && map.data[8].is_infinite() && map.data[14].is_infinite());
+    }
+
+    #[test]
+    fn speckles_match_a_direct_flood_fill_on_a_random_map() {
+        let (w, h) = (29, 13);
+        let mut state = 5u64;
+        let data = (0..w * h)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let r = (state >> 33) % 10;
+                if r < 2 {
+                    f32::INFINITY
+                } else {
+                    r as f32
+                }
+            })
+            .collect();
+        let map = Raster::from_vec(w, h, data).unwrap();
+        for (max_size, max_step) in [(3, 1.0), (8, 2.0), (30, 0.5)] {
+            let mut fast = map.clone();
+            remove_speckles(&mut fast, max_size, max_step);
+            // Direct: the size of each pixel's region by a breadth-first search with bounds tests.
+            let mut expected = map.clone();
+            for start in 0..w * h {
+                if !map.data[start].is_finite() {
+                    continue;
+                }
+                let mut seen = vec![false; w * h];
+                let mut queue = std::collections::VecDeque::from([start]);
+                seen[start] = true;
+                let mut size = 0;
+                while let Some(p) = queue.pop_front() {
+                    size += 1;
+                    let (x, y) = ((p % w) as i64, (p / w) as i64);
+                    for (nx, ny) in [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)] {
+                        if map.contains(nx, ny) {
+                            let q = ny as usize * w + nx as usize;
+                            let (a, b) = (map.data[p], map.data[q]);
+                            if !seen[q] && b.is_finite() && (a - b).abs() <= max_step {
+                                seen[q] = true;
+                                queue.push_back(q);
+                            }
+                        }
+                    }
+                }
+                if size <= max_size {
+                    expected.data[start] = f32::INFINITY;
+                }
+            }
+            assert_eq!(fast, expected, "max_size {max_size} max_step {max_step}");
+        }
     }
 
     #[test]
