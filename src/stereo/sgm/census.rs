@@ -21,17 +21,28 @@ pub fn census_transform(image: &Raster<u8>, window_width: usize, window_height: 
     if w == 0 {
         return codes;
     }
+    let offsets: Vec<(usize, usize)> = (0..window_height)
+        .flat_map(|oy| (0..window_width).map(move |ox| (ox, oy)))
+        .filter(|&(ox, oy)| (ox, oy) != (rx, ry))
+        .collect();
+    let bits = offsets.len();
     codes.data.par_chunks_mut(w).enumerate().for_each(|(y, code_row)| {
         let centre = &padded[y + ry][rx..rx + w];
-        for oy in 0..window_height {
-            for ox in 0..window_width {
-                if oy == ry && ox == rx {
-                    continue;
-                }
+        // Eight comparisons at a time into byte planes (32 pixels per vector op), then
+        // the planes are placed into the codes: bit i of the window order lands at
+        // position bits - 1 - i.
+        let mut plane = vec![0u8; w];
+        for (group, chunk) in offsets.chunks(8).enumerate() {
+            plane.fill(0);
+            for &(ox, oy) in chunk {
                 let neighbour = &padded[y + oy][ox..ox + w];
-                for ((code, &n), &c) in code_row.iter_mut().zip(neighbour).zip(centre) {
-                    *code = (*code << 1) | u64::from(n < c);
+                for ((p, &n), &c) in plane.iter_mut().zip(neighbour).zip(centre) {
+                    *p = (*p << 1) | u8::from(n < c);
                 }
+            }
+            let shift = bits - 8 * group - chunk.len();
+            for (code, &p) in code_row.iter_mut().zip(&plane) {
+                *code |= (p as u64) << shift;
             }
         }
     });
