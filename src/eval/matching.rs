@@ -101,43 +101,26 @@ pub fn correspond_with(
         ));
     }
     let (width, height) = pred.size();
-    let pred_pixels: Vec<usize> = (0..pred.data.len()).filter(|&p| pred.data[p]).collect();
-    let gt_pixels: Vec<usize> = (0..gt.data.len()).filter(|&p| gt.data[p]).collect();
-    let mut gt_id = vec![UNMATCHED; gt.data.len()];
-    for (k, &p) in gt_pixels.iter().enumerate() {
-        gt_id[p] = k as u32;
-    }
-    let mut start = Vec::with_capacity(pred_pixels.len() + 1);
-    let mut right = Vec::new();
-    let mut cost = Vec::new();
-    start.push(0);
-    let r = neighbourhood.radius as isize;
-    for &p in &pred_pixels {
-        let (x, y) = ((p % width) as isize, (p / width) as isize);
-        let inside = x >= r && y >= r && x + r < width as isize && y + r < height as isize;
-        for &(dx, dy, c) in &neighbourhood.offsets {
-            let (qx, qy) = (x + dx, y + dy);
-            if !inside && (qx < 0 || qy < 0 || qx >= width as isize || qy >= height as isize) {
-                continue;
-            }
-            let id = gt_id[qy as usize * width + qx as usize];
-            if id != UNMATCHED {
-                right.push(id);
-                cost.push(c);
-            }
-        }
-        start.push(right.len());
-    }
-    let graph = SparseBipartite::from_csr(gt_pixels.len(), start, right, cost);
+    let pred_pixels = true_pixels(pred);
+    let gt_pixels = true_pixels(gt);
+    // Build the pair graph from the side with fewer pixels (the look-ups dominate), and
+    // solve it in that orientation: the objective is symmetric.
+    let pred_is_left = pred_pixels.len() <= gt_pixels.len();
+    let (left_pixels, right_pixels, right_map) =
+        if pred_is_left { (&pred_pixels, &gt_pixels, gt) } else { (&gt_pixels, &pred_pixels, pred) };
+    let graph = pair_graph(left_pixels, right_pixels, right_map, neighbourhood);
     let assignment = min_cost_max_matching(&graph);
     let mut pred_matched = Raster::filled(width, height, false);
     let mut pairs = Vec::with_capacity(assignment.matched);
-    for (k, &j) in assignment.left_mate.iter().enumerate() {
-        if j != UNMATCHED {
-            pred_matched.data[pred_pixels[k]] = true;
-            pairs.push((pred_pixels[k], gt_pixels[j as usize]));
+    for (k, &m) in assignment.left_mate.iter().enumerate() {
+        if m != UNMATCHED {
+            let (a, b) = (left_pixels[k], right_pixels[m as usize]);
+            let (p, g) = if pred_is_left { (a, b) } else { (b, a) };
+            pred_matched.data[p] = true;
+            pairs.push((p, g));
         }
     }
+    pairs.sort_unstable();
     Ok(Correspondence {
         pred_matched,
         matched: assignment.matched,
@@ -146,4 +129,46 @@ pub fn correspond_with(
         pairs,
         cost: assignment.cost,
     })
+}
+
+/// Row-major indices of the `true` pixels.
+fn true_pixels(map: &Raster<bool>) -> Vec<usize> {
+    map.data.iter().enumerate().filter(|(_, &b)| b).map(|(p, _)| p).collect()
+}
+
+/// The sparse graph of pairs within the tolerance: left nodes are `left_pixels`, right
+/// nodes `right_pixels` (the `true` pixels of `right_map`, in row-major order).
+fn pair_graph(
+    left_pixels: &[usize],
+    right_pixels: &[usize],
+    right_map: &Raster<bool>,
+    neighbourhood: &Neighbourhood,
+) -> SparseBipartite {
+    let (width, height) = right_map.size();
+    let mut right_id = vec![UNMATCHED; right_map.data.len()];
+    for (k, &p) in right_pixels.iter().enumerate() {
+        right_id[p] = k as u32;
+    }
+    let mut start = Vec::with_capacity(left_pixels.len() + 1);
+    let mut right = Vec::new();
+    let mut cost = Vec::new();
+    start.push(0);
+    let r = neighbourhood.radius as isize;
+    for &p in left_pixels {
+        let (x, y) = ((p % width) as isize, (p / width) as isize);
+        let inside = x >= r && y >= r && x + r < width as isize && y + r < height as isize;
+        for &(dx, dy, c) in &neighbourhood.offsets {
+            let (qx, qy) = (x + dx, y + dy);
+            if !inside && (qx < 0 || qy < 0 || qx >= width as isize || qy >= height as isize) {
+                continue;
+            }
+            let id = right_id[qy as usize * width + qx as usize];
+            if id != UNMATCHED {
+                right.push(id);
+                cost.push(c);
+            }
+        }
+        start.push(right.len());
+    }
+    SparseBipartite::from_csr(right_pixels.len(), start, right, cost)
 }

@@ -8,8 +8,10 @@
 //! over folders of PNG files, as the CLI does.
 
 mod assignment;
+mod cardinality;
 mod contours;
 mod files;
+mod hungarian;
 mod instances;
 mod labels;
 mod matching;
