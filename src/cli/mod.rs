@@ -3,6 +3,7 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
+mod eval;
 mod info;
 
 use clap::{Parser, Subcommand};
@@ -25,12 +26,13 @@ struct Cli {
 enum Command {
     /// Print the version, the enabled features and the thread count.
     Info,
+    /// Score contour maps or instance proposals against ground truth.
+    Eval(eval::EvalArgs),
 }
 
 /// Options every subcommand may read.
 pub struct Global {
     /// Whether progress bars are off.
-    #[allow(dead_code, reason = "read by the subcommands that draw progress bars")]
     pub quiet: bool,
 }
 
@@ -51,6 +53,7 @@ pub fn run() -> i32 {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),
+        Command::Eval(args) => eval::run(args, &global),
     };
     match result {
         Ok(()) => 0,
