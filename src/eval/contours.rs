@@ -2,7 +2,7 @@
 //! threshold t, the prediction is binarized with `>= t`, thinned, and matched to every
 //! ground-truth boundary map.
 
-use crate::eval::matching::{correspond_with, tolerance_px, Neighbourhood};
+use crate::eval::matching::{match_pairs, tolerance_px, Neighbourhood};
 use crate::eval::thinning::thin;
 use crate::{Error, Raster, Result};
 use rayon::prelude::*;
@@ -176,22 +176,22 @@ pub fn threshold_counts(
     let total_pred = bmap.data.iter().filter(|&&b| b).count() as u64;
     let mut counts = Counts { total_pred, ..Counts::default() };
     if gts.len() == 1 {
-        let c = correspond_with(bmap, &gts[0], neighbourhood)?;
-        counts.matched_pred = c.matched as u64;
-        counts.matched_gt = c.matched as u64;
+        let c = match_pairs(bmap, &gts[0], neighbourhood)?;
+        counts.matched_pred = c.pairs.len() as u64;
+        counts.matched_gt = c.pairs.len() as u64;
         counts.total_gt = c.gt_total as u64;
         return Ok(counts);
     }
-    let mut matched_any = Raster::filled(bmap.width, bmap.height, false);
+    let mut matched_any = vec![false; bmap.data.len()];
     for gt in gts {
-        let c = correspond_with(bmap, gt, neighbourhood)?;
-        counts.matched_gt += c.matched as u64;
+        let c = match_pairs(bmap, gt, neighbourhood)?;
+        counts.matched_gt += c.pairs.len() as u64;
         counts.total_gt += c.gt_total as u64;
-        for (any, &m) in matched_any.data.iter_mut().zip(&c.pred_matched.data) {
-            *any |= m;
+        for &(p, _) in &c.pairs {
+            matched_any[p] = true;
         }
     }
-    counts.matched_pred = matched_any.data.iter().filter(|&&b| b).count() as u64;
+    counts.matched_pred = matched_any.iter().filter(|&&b| b).count() as u64;
     Ok(counts)
 }
 

@@ -26,11 +26,15 @@ pub struct Correspondence {
     pub cost: u64,
 }
 
-/// The pixel offsets within the tolerance and their costs, cheapest first.
+/// The pixel offsets within the tolerance and their costs: for each row offset dy, the
+/// column offsets |dx| ≤ `half_width[dy]` (the tolerance disc is convex).
 #[derive(Clone, Debug)]
 pub struct Neighbourhood {
     radius: usize,
-    offsets: Vec<(isize, isize, u32)>,
+    /// Indexed by dy + radius; -1 if the row holds no offset.
+    half_width: Vec<isize>,
+    /// Cost of offset (dx, dy) at `(dy + radius) * (2 radius + 1) + dx + radius`.
+    costs: Vec<u32>,
 }
 
 impl Neighbourhood {
@@ -44,18 +48,21 @@ impl Neighbourhood {
             ));
         }
         let radius = max_dist_px.ceil() as isize;
-        let mut offsets = Vec::new();
+        let side = 2 * radius + 1;
+        let mut half_width = vec![-1isize; side as usize];
+        let mut costs = vec![u32::MAX; (side * side) as usize];
         for dy in -radius..=radius {
             for dx in -radius..=radius {
                 let d2 = (dx * dx + dy * dy) as f64;
                 if d2 <= max_dist_px * max_dist_px {
-                    let cost = (d2.sqrt() * COST_MULTIPLIER).round_ties_even() as u32;
-                    offsets.push((dx, dy, cost));
+                    costs[((dy + radius) * side + dx + radius) as usize] =
+                        (d2.sqrt() * COST_MULTIPLIER).round_ties_even() as u32;
+                    let h = &mut half_width[(dy + radius) as usize];
+                    *h = (*h).max(dx.abs());
                 }
             }
         }
-        offsets.sort_by_key(|&(dx, dy, c)| (c, dy, dx));
-        Ok(Neighbourhood { radius: radius as usize, offsets })
+        Ok(Neighbourhood { radius: radius as usize, half_width, costs })
     }
 
     /// The search radius ⌈max_dist_px⌉.
@@ -94,81 +101,142 @@ pub fn correspond_with(
     gt: &Raster<bool>,
     neighbourhood: &Neighbourhood,
 ) -> Result<Correspondence> {
+    let matching = match_pairs(pred, gt, neighbourhood)?;
+    let mut pred_matched = Raster::filled(pred.width, pred.height, false);
+    for &(p, _) in &matching.pairs {
+        pred_matched.data[p] = true;
+    }
+    Ok(Correspondence {
+        pred_matched,
+        matched: matching.pairs.len(),
+        pred_total: matching.pred_total,
+        gt_total: matching.gt_total,
+        pairs: matching.pairs,
+        cost: matching.cost,
+    })
+}
+
+/// The pairs of [`correspond_with`] without the per-pixel map.
+pub(crate) struct PixelPairs {
+    /// `(pred, gt)` row-major pixel indices, in increasing `pred`.
+    pub(crate) pairs: Vec<(usize, usize)>,
+    pub(crate) pred_total: usize,
+    pub(crate) gt_total: usize,
+    pub(crate) cost: u64,
+}
+
+pub(crate) fn match_pairs(
+    pred: &Raster<bool>,
+    gt: &Raster<bool>,
+    neighbourhood: &Neighbourhood,
+) -> Result<PixelPairs> {
     if pred.size() != gt.size() {
         return Err(Error::shape(
             "correspond_pixels",
             format!("prediction {}x{} vs ground truth {}x{}", pred.width, pred.height, gt.width, gt.height),
         ));
     }
-    let (width, height) = pred.size();
-    let pred_pixels = true_pixels(pred);
-    let gt_pixels = true_pixels(gt);
+    let pred_total = pred.data.iter().filter(|&&b| b).count();
+    let gt_total = gt.data.iter().filter(|&&b| b).count();
     // Build the pair graph from the side with fewer pixels (the look-ups dominate), and
     // solve it in that orientation: the objective is symmetric.
-    let pred_is_left = pred_pixels.len() <= gt_pixels.len();
-    let (left_pixels, right_pixels, right_map) =
-        if pred_is_left { (&pred_pixels, &gt_pixels, gt) } else { (&gt_pixels, &pred_pixels, pred) };
-    let graph = pair_graph(left_pixels, right_pixels, right_map, neighbourhood);
+    let pred_is_left = pred_total <= gt_total;
+    let (left_map, right_map) = if pred_is_left { (pred, gt) } else { (gt, pred) };
+    let (graph, left_pixels, right_pixels) = pair_graph(left_map, right_map, neighbourhood);
     let assignment = min_cost_max_matching(&graph);
-    let mut pred_matched = Raster::filled(width, height, false);
     let mut pairs = Vec::with_capacity(assignment.matched);
     for (k, &m) in assignment.left_mate.iter().enumerate() {
         if m != UNMATCHED {
             let (a, b) = (left_pixels[k], right_pixels[m as usize]);
-            let (p, g) = if pred_is_left { (a, b) } else { (b, a) };
-            pred_matched.data[p] = true;
-            pairs.push((p, g));
+            pairs.push(if pred_is_left { (a, b) } else { (b, a) });
         }
     }
     pairs.sort_unstable();
-    Ok(Correspondence {
-        pred_matched,
-        matched: assignment.matched,
-        pred_total: pred_pixels.len(),
-        gt_total: gt_pixels.len(),
-        pairs,
-        cost: assignment.cost,
-    })
+    Ok(PixelPairs { pairs, pred_total, gt_total, cost: assignment.cost })
 }
 
-/// Row-major indices of the `true` pixels.
-fn true_pixels(map: &Raster<bool>) -> Vec<usize> {
-    map.data.iter().enumerate().filter(|(_, &b)| b).map(|(p, _)| p).collect()
-}
-
-/// The sparse graph of pairs within the tolerance: left nodes are `left_pixels`, right
-/// nodes `right_pixels` (the `true` pixels of `right_map`, in row-major order).
+/// The sparse graph of pairs within the tolerance. Left nodes are the `true` pixels of
+/// `left_map` that have a partner, right nodes the `true` pixels of `right_map` reached
+/// from them (numbered as first reached); returns the graph and both pixel lists.
 fn pair_graph(
-    left_pixels: &[usize],
-    right_pixels: &[usize],
+    left_map: &Raster<bool>,
     right_map: &Raster<bool>,
     neighbourhood: &Neighbourhood,
-) -> SparseBipartite {
+) -> (SparseBipartite, Vec<usize>, Vec<usize>) {
     let (width, height) = right_map.size();
+    let bits = BitRows::new(right_map);
     let mut right_id = vec![UNMATCHED; right_map.data.len()];
-    for (k, &p) in right_pixels.iter().enumerate() {
-        right_id[p] = k as u32;
-    }
-    let mut start = Vec::with_capacity(left_pixels.len() + 1);
+    let mut right_pixels = Vec::new();
+    let mut left_pixels = Vec::new();
+    let mut start = vec![0];
     let mut right = Vec::new();
     let mut cost = Vec::new();
-    start.push(0);
     let r = neighbourhood.radius as isize;
-    for &p in left_pixels {
+    let side = 2 * r + 1;
+    for (p, _) in left_map.data.iter().enumerate().filter(|(_, &b)| b) {
         let (x, y) = ((p % width) as isize, (p / width) as isize);
-        let inside = x >= r && y >= r && x + r < width as isize && y + r < height as isize;
-        for &(dx, dy, c) in &neighbourhood.offsets {
-            let (qx, qy) = (x + dx, y + dy);
-            if !inside && (qx < 0 || qy < 0 || qx >= width as isize || qy >= height as isize) {
+        for dy in -r..=r {
+            let h = neighbourhood.half_width[(dy + r) as usize];
+            let qy = y + dy;
+            if h < 0 || qy < 0 || qy >= height as isize {
                 continue;
             }
-            let id = right_id[qy as usize * width + qx as usize];
-            if id != UNMATCHED {
-                right.push(id);
-                cost.push(c);
+            let (lo, hi) = ((x - h).max(0) as usize, (x + h).min(width as isize - 1) as usize);
+            // The costs of this row offset, indexed by dx + r.
+            let cost_row = &neighbourhood.costs[((dy + r) * side) as usize..((dy + r + 1) * side) as usize];
+            bits.for_each_set(qy as usize, lo, hi, |qx| {
+                let q = qy as usize * width + qx;
+                if right_id[q] == UNMATCHED {
+                    right_id[q] = right_pixels.len() as u32;
+                    right_pixels.push(q);
+                }
+                right.push(right_id[q]);
+                cost.push(cost_row[(qx as isize - x + r) as usize]);
+            });
+        }
+        if right.len() > start[start.len() - 1] {
+            left_pixels.push(p);
+            start.push(right.len());
+        }
+    }
+    (SparseBipartite::from_csr(right_pixels.len(), start, right, cost), left_pixels, right_pixels)
+}
+
+/// A binary map as rows of 64-bit words, to find the set pixels of a row segment fast.
+struct BitRows {
+    words_per_row: usize,
+    words: Vec<u64>,
+}
+
+impl BitRows {
+    fn new(map: &Raster<bool>) -> Self {
+        let words_per_row = map.width.div_ceil(64);
+        let mut words = vec![0u64; words_per_row * map.height];
+        for y in 0..map.height {
+            let row = &mut words[y * words_per_row..(y + 1) * words_per_row];
+            for (word, chunk) in row.iter_mut().zip(map.row(y).chunks(64)) {
+                *word = chunk.iter().enumerate().fold(0u64, |w, (i, &b)| w | (b as u64) << i);
             }
         }
-        start.push(right.len());
+        BitRows { words_per_row, words }
     }
-    SparseBipartite::from_csr(right_pixels.len(), start, right, cost)
+
+    /// Calls `f(x)` for every set pixel of row `y` with `lo <= x <= hi`, increasing.
+    #[inline]
+    fn for_each_set(&self, y: usize, lo: usize, hi: usize, mut f: impl FnMut(usize)) {
+        let row = &self.words[y * self.words_per_row..(y + 1) * self.words_per_row];
+        for w in lo / 64..=hi / 64 {
+            let mut word = row[w];
+            if w == lo / 64 {
+                word &= u64::MAX << (lo % 64);
+            }
+            if w == hi / 64 && hi % 64 != 63 {
+                word &= (1u64 << (hi % 64 + 1)) - 1;
+            }
+            while word != 0 {
+                f(w * 64 + word.trailing_zeros() as usize);
+                word &= word - 1;
+            }
+        }
+    }
 }

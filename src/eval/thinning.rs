@@ -258,6 +258,16 @@ mod tests {
         assert_eq!(thin(&curve), curve);
     }
 
+    proptest::proptest! {
+        #[test]
+        fn worklist_equals_full_rescan(w in 1usize..24, h in 1usize..20, density in 0.2f64..0.9, seed: u64) {
+            use rand::{rngs::StdRng, Rng, SeedableRng};
+            let mut rng = StdRng::seed_from_u64(seed);
+            let mask = Raster::from_vec(w, h, (0..w * h).map(|_| rng.random::<f64>() < density).collect()).unwrap();
+            proptest::prop_assert_eq!(thin(&mask), thin_by_rescan(&mask));
+        }
+    }
+
     #[test]
     fn worklist_equals_full_rescan_on_blobs() {
         let blob = raster(&[
