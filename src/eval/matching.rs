@@ -225,8 +225,8 @@ impl BitRows {
     #[inline]
     fn for_each_set(&self, y: usize, lo: usize, hi: usize, mut f: impl FnMut(usize)) {
         let row = &self.words[y * self.words_per_row..(y + 1) * self.words_per_row];
-        for w in lo / 64..=hi / 64 {
-            let mut word = row[w];
+        for (w, &bits) in row.iter().enumerate().take(hi / 64 + 1).skip(lo / 64) {
+            let mut word = bits;
             if w == lo / 64 {
                 word &= u64::MAX << (lo % 64);
             }
