@@ -44,6 +44,7 @@ fn graph_strategy() -> impl Strategy<Value = (usize, usize, Vec<(u32, u32, u32)>
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(1000))]
     #[test]
     fn solver_reaches_the_brute_force_optimum((nl, nr, edges) in graph_strategy()) {
         let g = SparseBipartite::from_edges(nl, nr, &edges);

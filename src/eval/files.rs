@@ -5,9 +5,8 @@ use crate::eval::contours::{contour_counts, ContourOptions, ImageCounts};
 use crate::eval::instances::{
     instance_labels, score_instances, summarize_instances, ImageInstances, InstanceSummary,
 };
-use crate::eval::labels::contours_from_labels;
+use crate::eval::labels::gt_contours;
 use crate::eval::summary::{summarize_contours, ContourSummary};
-use crate::eval::thinning::thin;
 use crate::io::read_gray16;
 use crate::{Error, Raster, Result};
 use rayon::prelude::*;
@@ -121,11 +120,8 @@ pub fn evaluate_contour_dirs(
             let prob = read_contour_map(pred_file)?;
             let mut gts = Vec::new();
             for gt_file in gt_files(gt_dir, &name, pred_file)? {
-                let gt = if gt_labels {
-                    thin(&contours_from_labels(&read_gray16(&gt_file)?))
-                } else {
-                    read_binary(&gt_file)?
-                };
+                let gt =
+                    if gt_labels { gt_contours(&read_gray16(&gt_file)?) } else { read_binary(&gt_file)? };
                 check_size(&gt_file, &gt, pred_file, &prob)?;
                 gts.push(gt);
             }

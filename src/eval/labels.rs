@@ -19,6 +19,13 @@ pub fn contours_from_labels(labels: &Raster<u16>) -> Raster<bool> {
     boundaries(labels)
 }
 
+/// The GT contour map of an instance label map as the benchmark uses it with
+/// `--gt-labels` (and `eval model`): [`contours_from_labels`], then thinned to one pixel
+/// ([`crate::eval::thin`]) so that a perfect prediction can reach recall 1.
+pub fn gt_contours(labels: &Raster<u16>) -> Raster<bool> {
+    crate::eval::thin(&contours_from_labels(labels))
+}
+
 /// Boundary pixels of a binary mask by the same 3×3 rule: pixels inside the mask next to
 /// the outside, and outside pixels next to the mask (the image border is not a boundary).
 pub fn mask_boundary(mask: &Raster<bool>) -> Raster<bool> {

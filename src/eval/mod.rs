@@ -2,7 +2,8 @@
 //! OIS, AP) and the paper's instance metrics (average best IoU, boundary precision).
 //!
 //! In memory: [`contour_counts`] scores one contour map against its annotators' boundary
-//! maps, [`summarize_contours`] turns the images' counts into ODS/OIS/AP;
+//! maps (from a label map: [`gt_contours`]), [`summarize_contours`] turns the images'
+//! counts into ODS/OIS/AP;
 //! [`score_instances`] scores proposals against a label map, [`summarize_instances`]
 //! pools the images. [`evaluate_contour_dirs`] and [`evaluate_instance_dirs`] do the same
 //! over folders of PNG files, as the CLI does.
@@ -29,7 +30,7 @@ pub use instances::{
     instance_labels, score_instances, summarize_instances, ImageInstances, InstanceScore, InstanceSummary,
     MATCH_IOU,
 };
-pub use labels::{boundaries, contours_from_labels, mask_boundary};
+pub use labels::{boundaries, contours_from_labels, gt_contours, mask_boundary};
 pub use matching::{correspond_pixels, correspond_with, tolerance_px, Correspondence, Neighbourhood};
 pub use report::{write_json, ContourImageReport, ContourReport, InstanceImageReport, InstanceReport};
 pub use summary::{f_measure, summarize_contours, ContourSummary, Ods, Prf};
