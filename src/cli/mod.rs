@@ -3,6 +3,7 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
+mod eval;
 mod info;
 mod stereo;
 
@@ -28,12 +29,13 @@ enum Command {
     Info,
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
+    /// Score contour maps or instance proposals against ground truth.
+    Eval(eval::EvalArgs),
 }
 
 /// Options every subcommand may read.
 pub struct Global {
     /// Whether progress bars are off.
-    #[allow(dead_code, reason = "read by the subcommands that draw progress bars")]
     pub quiet: bool,
 }
 
@@ -55,6 +57,7 @@ pub fn run() -> i32 {
     let result = match cli.command {
         Command::Info => info::run(&global),
         Command::Stereo(args) => stereo::run(&args, &global),
+        Command::Eval(args) => eval::run(args, &global),
     };
     match result {
         Ok(()) => 0,
