@@ -87,8 +87,10 @@ fn same_seed_same_bytes_resume_and_shards() {
     let scene = dataset.scene(2).unwrap();
     assert_eq!(scene.meta.seed, pileseg::data::dataset::scene_seed(SEED, 2));
     let coco_path = a.join("coco.json");
-    write_coco(&a, &dataset.indices, &dataset.settings.categories, RleFormat::Compressed, &coco_path).unwrap();
-    let coco: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&coco_path).unwrap()).unwrap();
+    write_coco(&a, &dataset.indices, &dataset.settings.categories, RleFormat::Compressed, &coco_path)
+        .unwrap();
+    let coco: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&coco_path).unwrap()).unwrap();
     assert_eq!(coco["images"].as_array().unwrap().len(), SCENES as usize);
     let visible = (0..dataset.len())
         .map(|k| dataset.scene(k).unwrap().meta.objects.iter().filter(|o| o.visible_px > 0).count())
@@ -108,6 +110,8 @@ fn same_seed_same_bytes_resume_and_shards() {
 fn shards_split_the_index_range() {
     let parts: Vec<_> = (0..3).map(|i| Shard { index: i, count: 3 }.range(10)).collect();
     assert_eq!(parts, vec![0..3, 3..6, 6..10]);
-    assert!("2/2".parse::<Shard>().is_err() && "a/2".parse::<Shard>().is_err() && "1/0".parse::<Shard>().is_err());
+    assert!(
+        "2/2".parse::<Shard>().is_err() && "a/2".parse::<Shard>().is_err() && "1/0".parse::<Shard>().is_err()
+    );
     assert_eq!("1/4".parse::<Shard>().unwrap(), Shard { index: 1, count: 4 });
 }

@@ -3,6 +3,7 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
+mod generate;
 mod info;
 mod stereo;
 
@@ -26,6 +27,8 @@ struct Cli {
 enum Command {
     /// Print the version, the enabled features and the thread count.
     Info,
+    /// Generate a synthetic dataset of piles: scene folders and dataset.json.
+    Generate(generate::GenerateArgs),
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
 }
@@ -54,6 +57,7 @@ pub fn run() -> i32 {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),
+        Command::Generate(args) => generate::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
     };
     match result {
