@@ -27,6 +27,10 @@ pub struct StageTimes {
     pub sgm_s: f64,
     /// Unoccluded renders of each object, visibility and contours.
     pub labels_s: f64,
+    /// Physics steps of the drop.
+    pub drop_steps: u64,
+    /// Simulated seconds of the drop.
+    pub simulated_s: f64,
 }
 
 /// SplitMix64: a well-mixed 64-bit function, used to derive independent seeds.
@@ -138,7 +142,8 @@ impl SceneGenerator {
         let outcome = run_drop(&drops, &self.scenario, mix_seed(seed, 2))?;
         let drop_s = clock.elapsed().as_secs_f64();
         let (scene, times) = self.assemble(seed, &objects, &outcome.bodies)?;
-        Ok((scene, StageTimes { drop_s, ..times }))
+        let (drop_steps, simulated_s) = (outcome.stats.steps, outcome.stats.simulated_seconds);
+        Ok((scene, StageTimes { drop_s, drop_steps, simulated_s, ..times }))
     }
 
     /// Renders, matches and labels `objects` at the final `bodies` of a drop (one per

@@ -5,14 +5,14 @@
 //! U channel) collide as compounds of convex parts.
 
 use super::{revolve, ObjectType, ScaleRange};
-use crate::geom::{convex_hull, cuboid, ellipsoid, icosphere, Transform, TriMesh, Vec3};
+use crate::geom::{convex_hull, cuboid, icosphere, Transform, TriMesh, Vec3};
 use crate::sim::Shape;
 use crate::Result;
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
 const SEGMENTS: u32 = 24;
-const COLLIDER_SEGMENTS: u32 = 12;
+const COLLIDER_SEGMENTS: u32 = 10;
 
 /// Convex pieces placed in an object's frame, before they become one [`Shape`].
 type Parts = Vec<(Transform, Shape)>;
@@ -36,6 +36,17 @@ fn kind(
 
 fn at(position: Vec3, shape: Shape) -> (Transform, Shape) {
     (Transform::from_translation(position), shape)
+}
+
+/// A round cylinder's collider: the hull of a `COLLIDER_SEGMENTS`-sided prism along z.
+/// Polygonal prisms come to rest where exact cylinders keep rolling, and cost less to
+/// collide.
+fn prism(radius: f64, half_height: f64) -> Result<Shape> {
+    let ring = revolve(
+        &[(0.0, -half_height), (radius, -half_height), (radius, half_height), (0.0, half_height)],
+        COLLIDER_SEGMENTS,
+    );
+    Shape::convex_hull(&ring.vertices)
 }
 
 fn hull_part(points: &[Vec3]) -> Result<(Transform, Shape)> {
@@ -72,7 +83,7 @@ fn revolved_points(profile: &[(f64, f64)]) -> Vec<Vec3> {
 }
 
 /// An open cup: a tapered wall of `thickness` from `r_bottom` to `r_top`, `height` tall,
-/// centred on z = 0; the collider is the bottom disc plus 8 wall wedges.
+/// centred on z = 0; the collider is the bottom disc plus 6 wall wedges.
 fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> Result<(TriMesh, Parts)> {
     let (z0, z1) = (-height / 2.0, height / 2.0);
     let profile = [
@@ -84,12 +95,12 @@ fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> Result<(T
         (0.0, z0 + thickness),
     ];
     let mesh = revolve(&profile, SEGMENTS);
-    let bottom = at(Vec3::new(0.0, 0.0, z0 + thickness / 2.0), Shape::cylinder(r_bottom, thickness / 2.0)?);
+    let bottom = at(Vec3::new(0.0, 0.0, z0 + thickness / 2.0), prism(r_bottom, thickness / 2.0)?);
     let mut parts = vec![bottom];
-    const WEDGES: usize = 8;
+    const WEDGES: usize = 6;
     for k in 0..WEDGES {
         let mut points = Vec::new();
-        for a in [TAU * k as f64 / WEDGES as f64, TAU * (k + 1) as f64 / WEDGES as f64] {
+        for a in [0.0, 0.5, 1.0].map(|f| TAU * (k as f64 + f) / WEDGES as f64) {
             let dir = Vec3::new(a.cos(), a.sin(), 0.0);
             for (r, z) in [(r_bottom, z0), (r_bottom - thickness, z0), (r_top, z1), (r_top - thickness, z1)] {
                 points.push(dir * r + Vec3::new(0.0, 0.0, z));
@@ -100,9 +111,10 @@ fn open_cup(r_bottom: f64, r_top: f64, height: f64, thickness: f64) -> Result<(T
     Ok((mesh, parts))
 }
 
-/// A rounded box: the Minkowski sum of a box of half sides `half - radius` and a sphere.
+/// A rounded box (chamfered by an icosahedron): the Minkowski sum of a box of half sides `half - radius` and a sphere.
 fn rounded_box(half: Vec3, radius: f64) -> Result<(TriMesh, Parts)> {
-    let ball = icosphere(radius, 1)?;
+    // The 12 corners of an icosahedron round each corner: enough for soap, few faces.
+    let ball = icosphere(radius, 0)?;
     let inner = half - Vec3::splat(radius);
     let mut points = Vec::new();
     for k in 0..8 {
@@ -116,7 +128,7 @@ fn rounded_box(half: Vec3, radius: f64) -> Result<(TriMesh, Parts)> {
 /// A dome (half ellipsoid) standing on z = `base`, radius `r`, height `h`, as a profile.
 fn dome_profile(r: f64, h: f64, base: f64) -> Vec<(f64, f64)> {
     let mut profile = vec![(0.0, base)];
-    let steps = 6;
+    let steps = 4;
     for i in 0..steps {
         let t = std::f64::consts::FRAC_PI_2 * i as f64 / steps as f64;
         profile.push((r * t.cos(), base + h * t.sin()));
@@ -158,14 +170,14 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     let body_top = h - shoulder - 0.025;
     let profile = [(0.0, -h), (r, -h), (r, body_top), (neck, h - 0.025), (neck, h), (0.0, h)];
     let mesh = revolve(&profile, SEGMENTS);
-    let body = at(Vec3::new(0.0, 0.0, (body_top - h) / 2.0), Shape::cylinder(r, (body_top + h) / 2.0)?);
+    let body = at(Vec3::new(0.0, 0.0, (body_top - h) / 2.0), prism(r, (body_top + h) / 2.0)?);
     let top = hull_part(&revolved_points(&profile[2..]))?;
     types.push(kind("bottle", mesh, vec![body, top], [0.8, 1.15], [0.9, 1.1], plastic)?);
 
     // A drink can with bevelled rims.
     let (r, h) = (0.033, 0.06);
     let profile = [(0.0, -h), (0.85 * r, -h), (r, -h + 0.006), (r, h - 0.006), (0.85 * r, h), (0.0, h)];
-    let collider = vec![at(Vec3::ZERO, Shape::cylinder(r, h)?)];
+    let collider = vec![at(Vec3::ZERO, prism(r, h)?)];
     types.push(kind("can", revolve(&profile, SEGMENTS), collider, [0.85, 1.15], [0.95, 1.05], metal)?);
 
     // A jar with a narrower lid.
@@ -177,8 +189,8 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     // A pill bottle with a wider cap.
     let profile =
         [(0.0, -0.035), (0.02, -0.035), (0.02, 0.022), (0.022, 0.022), (0.022, 0.035), (0.0, 0.035)];
-    let body = at(Vec3::new(0.0, 0.0, -0.0065), Shape::cylinder(0.02, 0.0285)?);
-    let cap = at(Vec3::new(0.0, 0.0, 0.0285), Shape::cylinder(0.022, 0.0065)?);
+    let body = at(Vec3::new(0.0, 0.0, -0.0065), prism(0.02, 0.0285)?);
+    let cap = at(Vec3::new(0.0, 0.0, 0.0285), prism(0.022, 0.0065)?);
     let collider = vec![body, cap];
     types.push(kind(
         "pill_bottle",
@@ -193,7 +205,7 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     let (r, h) = (0.026, 0.07);
     let mut profile = vec![(0.0, -h), (r, -h)];
     profile.extend(dome_profile(r, 0.025, h).into_iter().skip(1));
-    let body = at(Vec3::ZERO, Shape::cylinder(r, h)?);
+    let body = at(Vec3::ZERO, prism(r, h)?);
     let dome = hull_part(&revolved_points(&dome_profile(r, 0.025, h)))?;
     types.push(kind(
         "spray_can",
@@ -217,13 +229,13 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     )?);
 
     // A toothpaste tube: round at the cap end, flattened to a seam at the other.
-    let mut points: Vec<Vec3> = (0..16)
+    let mut points: Vec<Vec3> = (0..10)
         .map(|s| {
-            let a = TAU * s as f64 / 16.0;
+            let a = TAU * s as f64 / 10.0;
             Vec3::new(-0.07, 0.015 * a.cos(), 0.015 * a.sin())
         })
         .collect();
-    for (y, z) in [(-0.024, -0.001), (-0.024, 0.001), (0.024, -0.001), (0.024, 0.001)] {
+    for (y, z) in [(-0.024, -0.002), (-0.024, 0.002), (0.024, -0.002), (0.024, 0.002)] {
         points.push(Vec3::new(0.075, y, z));
     }
     let (mut mesh, mut collider) = convex(&points)?;
@@ -233,8 +245,7 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
         Vec3::new(-0.07, 0.0, 0.0),
     );
     mesh.append(&cap.transformed(&turn));
-    collider
-        .push((Transform::new(turn.rotation, Vec3::new(-0.075, 0.0, 0.0)), Shape::cylinder(0.009, 0.005)?));
+    collider.push((Transform::new(turn.rotation, Vec3::new(-0.075, 0.0, 0.0)), prism(0.009, 0.005)?));
     types.push(kind("tube", mesh, collider, [0.8, 1.2], [0.9, 1.1], plastic)?);
 
     // A ball (isotropic only).
@@ -242,7 +253,7 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     types.push(kind(
         "ball",
         mesh,
-        vec![at(Vec3::ZERO, Shape::sphere(0.035)?)],
+        vec![hull_part(&icosphere(0.035, 1)?.vertices)?],
         [0.7, 1.2],
         [1.0, 1.0],
         plastic,
@@ -252,9 +263,15 @@ pub fn procedural_types() -> Result<Vec<ObjectType>> {
     let (mesh, collider) = rounded_box(Vec3::new(0.045, 0.03, 0.0125), 0.008)?;
     types.push(kind("soap_bar", mesh, collider, [0.85, 1.15], [0.9, 1.1], [0.5, 0.95])?);
 
-    // A pouch / sachet: a flat ellipsoid.
-    let mesh = ellipsoid(Vec3::new(0.06, 0.045, 0.009), 3)?;
-    let (_, collider) = convex(&ellipsoid(Vec3::new(0.06, 0.045, 0.009), 1)?.vertices)?;
+    // A pouch / sachet: a pillow with flat faces (three elliptic rings).
+    let mut points = Vec::new();
+    for (scale, z) in [(0.8, -0.008), (1.0, 0.0), (0.8, 0.008)] {
+        for k in 0..10 {
+            let a = TAU * f64::from(k) / 10.0;
+            points.push(Vec3::new(0.06 * scale * a.cos(), 0.045 * scale * a.sin(), z));
+        }
+    }
+    let (mesh, collider) = convex(&points)?;
     types.push(kind("pouch", mesh, collider, [0.8, 1.2], [0.85, 1.15], plastic)?);
 
     // A paper cup (tapered, open) and a mug (straight, open, with a handle).
