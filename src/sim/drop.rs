@@ -126,7 +126,9 @@ impl Default for DropScenario {
     fn default() -> Self {
         DropScenario {
             bin: BinSpec::default(),
-            params: SimParams::default(),
+            // Ideal rolling never stops a cylinder on its side: give contacts 1 mm of
+            // rolling resistance so piles come to rest.
+            params: SimParams { rolling_resistance: 1e-3, ..SimParams::default() },
             release_interval: 0.25,
             release_height: (0.30, 0.40),
             settle_limit: 10.0,
@@ -190,7 +192,8 @@ pub fn run_drop(objects: &[DropObject], scenario: &DropScenario, seed: u64) -> R
     }
     scenario.bin.validate()?;
     let (z0, z1) = scenario.release_height;
-    if !(z0.is_finite() && z1.is_finite() && z0 <= z1) || !(scenario.release_interval >= 0.0) {
+    let interval_ok = scenario.release_interval.is_finite() && scenario.release_interval >= 0.0;
+    if !(z0.is_finite() && z1.is_finite() && z0 <= z1 && interval_ok) {
         return Err(Error::invalid(
             "DropScenario",
             "release heights must be ordered and finite, the interval >= 0",

@@ -4,7 +4,8 @@ use crate::geom::Vec3;
 use crate::{Error, Result};
 
 /// Simulation parameters (SI units). The defaults are the ones the drop scenario and the
-/// benchmarks use: a fixed step of 1/240 s with one substep.
+/// benchmarks use: a fixed step of 1/240 s (collision once per step) with two solver
+/// substeps of 1/480 s, 4 biased and 2 relaxing iterations each, 120 Hz contacts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimParams {
     /// Gravity (m/s²).
@@ -31,6 +32,9 @@ pub struct SimParams {
     pub restitution_threshold: f64,
     /// Warm-started impulses are matched to new contact points within this distance (m).
     pub match_distance: f64,
+    /// Rolling resistance as a lever arm (m): contacts resist relative rotation with a
+    /// torque up to this times the normal force (0 = none, ideal rolling).
+    pub rolling_resistance: f64,
     /// Linear velocity damping (1/s).
     pub linear_damping: f64,
     /// Angular velocity damping (1/s).
@@ -50,16 +54,17 @@ impl Default for SimParams {
         SimParams {
             gravity: Vec3::new(0.0, 0.0, -9.81),
             dt: 1.0 / 240.0,
-            substeps: 1,
-            iterations: 8,
-            relax_iterations: 3,
-            contact_hertz: 60.0,
+            substeps: 2,
+            iterations: 4,
+            relax_iterations: 2,
+            contact_hertz: 120.0,
             contact_damping_ratio: 10.0,
             max_push_velocity: 0.5,
             contact_margin: 0.002,
             allowed_penetration: 0.0,
             restitution_threshold: 0.3,
             match_distance: 0.002,
+            rolling_resistance: 0.0,
             linear_damping: 0.0,
             angular_damping: 0.0,
             sleeping: true,
@@ -92,6 +97,7 @@ impl SimParams {
         let non_negative = [
             ("allowed_penetration", self.allowed_penetration),
             ("restitution_threshold", self.restitution_threshold),
+            ("rolling_resistance", self.rolling_resistance),
             ("linear_damping", self.linear_damping),
             ("angular_damping", self.angular_damping),
             ("sleep_linear_speed", self.sleep_linear_speed),
