@@ -4,6 +4,7 @@
 //! problem), 2 on a usage error (clap's own message).
 
 mod generate;
+mod eval;
 mod info;
 mod stereo;
 
@@ -31,12 +32,13 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
+    /// Score contour maps or instance proposals against ground truth.
+    Eval(eval::EvalArgs),
 }
 
 /// Options every subcommand may read.
 pub struct Global {
     /// Whether progress bars are off.
-    #[allow(dead_code, reason = "read by the subcommands that draw progress bars")]
     pub quiet: bool,
 }
 
@@ -59,6 +61,7 @@ pub fn run() -> i32 {
         Command::Info => info::run(&global),
         Command::Generate(args) => generate::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
+        Command::Eval(args) => eval::run(args, &global),
     };
     match result {
         Ok(()) => 0,
