@@ -53,7 +53,7 @@ fn a_generated_scene_reads_back_validates_and_follows_the_rules() {
     let objects = &scene.meta.objects;
     assert!((5..=6).contains(&objects.len()));
     assert!(objects.iter().filter(|o| o.visible_px > 0).count() >= 2, "objects in view");
-    assert!(scene.edges.data.iter().any(|&e| e == 1));
+    assert!(scene.edges.data.contains(&1));
     // SGM agrees with the exact depth on most valid pixels: within 1 px of disparity
     // (5 cm at 1 m for this small 160-pixel-wide camera).
     let fb = scene.meta.intrinsics.fx * scene.meta.baseline_m;
