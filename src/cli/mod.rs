@@ -3,8 +3,8 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
-mod generate;
 mod eval;
+mod generate;
 mod info;
 mod stereo;
 

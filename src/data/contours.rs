@@ -23,7 +23,9 @@ mod tests {
         }
         let c = contours_from_labels(&labels);
         let expected: Vec<u8> = (0..6)
-            .flat_map(|y: i64| (0..8).map(move |x: i64| u8::from((1..=4).contains(&y) && (1..=5).contains(&x))))
+            .flat_map(|y: i64| {
+                (0..8).map(move |x: i64| u8::from((1..=4).contains(&y) && (1..=5).contains(&x)))
+            })
             .collect();
         assert_eq!(c.data, expected);
         assert!(contours_from_labels(&Raster::filled(4, 4, 7u16)).data.iter().all(|&v| v == 0));
