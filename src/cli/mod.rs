@@ -4,6 +4,7 @@
 //! problem), 2 on a usage error (clap's own message).
 
 mod eval;
+mod generate;
 mod info;
 mod stereo;
 
@@ -27,6 +28,8 @@ struct Cli {
 enum Command {
     /// Print the version, the enabled features and the thread count.
     Info,
+    /// Generate a synthetic dataset of piles: scene folders and dataset.json.
+    Generate(generate::GenerateArgs),
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
     /// Score contour maps or instance proposals against ground truth.
@@ -56,6 +59,7 @@ pub fn run() -> i32 {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),
+        Command::Generate(args) => generate::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
         Command::Eval(args) => eval::run(args, &global),
     };
