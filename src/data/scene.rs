@@ -15,6 +15,7 @@ use crate::{Error, Result};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
+use std::sync::Arc;
 
 /// Seconds spent in each stage of one scene.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -56,7 +57,7 @@ pub struct SceneGenerator {
     /// The matcher's parameters (disparity range from the scene's depth range).
     pub sgm: SgmParams,
     bin: BinGeometry,
-    pattern: DotPattern,
+    pattern: Arc<DotPattern>,
 }
 
 impl SceneGenerator {
@@ -104,7 +105,7 @@ impl SceneGenerator {
         };
         let sgm = SgmParams { paths, ..SgmParams::with_range(d_min, num_disp) };
         sgm.validate()?;
-        let pattern = DotPattern::new(&rig.projector)?;
+        let pattern = Arc::new(DotPattern::new(&rig.projector)?);
         Ok(SceneGenerator { config: config.clone(), catalogue, rig, scenario, sgm, bin, pattern })
     }
 
