@@ -71,10 +71,13 @@ fn train_step(c: &mut Criterion) {
     PEAK.store(base, Ordering::Relaxed);
     net.train_step(&mut store, &mut adam, &input, &targets, weights, &mut ws).unwrap();
     let peak = PEAK.load(Ordering::Relaxed);
+    let mib = |b: usize| b as f64 / (1 << 20) as f64;
     eprintln!(
-        "bench_unet train step b8 128x128: peak heap {:.1} MiB above the {:.1} MiB held before it (params, Adam state, batch)",
-        (peak - base) as f64 / (1 << 20) as f64,
-        base as f64 / (1 << 20) as f64
+        "bench_unet train step b8 128x128: peak heap {:.1} MiB = {:.1} MiB held before the step (weights, \
+         Adam state, batch, kept conv scratch) + {:.1} MiB during it",
+        mib(peak),
+        mib(base),
+        mib(peak - base)
     );
     let mut group = c.benchmark_group("bench_unet");
     group.sample_size(10);
