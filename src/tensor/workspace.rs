@@ -6,6 +6,7 @@
 #[derive(Debug, Default)]
 pub struct Workspace {
     buffers: Vec<Vec<f32>>,
+    slots: Vec<Vec<f32>>,
 }
 
 impl Workspace {
@@ -27,8 +28,41 @@ impl Workspace {
         &mut self.buffers[..count]
     }
 
+    /// Takes the buffer of named `slot` out of the workspace, at least `len` long
+    /// (contents unspecified); give it back with [`Workspace::put`].
+    pub(crate) fn take(&mut self, slot: usize, len: usize) -> Vec<f32> {
+        if self.slots.len() <= slot {
+            self.slots.resize_with(slot + 1, Vec::new);
+        }
+        let mut b = std::mem::take(&mut self.slots[slot]);
+        if b.len() < len {
+            b.resize(len, 0.0);
+        }
+        b
+    }
+
+    /// Returns a buffer taken with [`Workspace::take`].
+    pub(crate) fn put(&mut self, slot: usize, buffer: Vec<f32>) {
+        self.slots[slot] = buffer;
+    }
+
     /// Total elements held (for tests and diagnostics).
     pub fn capacity(&self) -> usize {
-        self.buffers.iter().map(Vec::len).sum()
+        self.buffers.iter().chain(&self.slots).map(Vec::len).sum()
     }
+}
+
+thread_local! {
+    /// The workspace behind the allocating entry points (`conv2d`, the backwards), one per
+    /// calling thread, kept between calls so repeated shapes do not allocate.
+    static THREAD_WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::new());
+}
+
+/// Runs `f` with this thread's cached workspace (a fresh one if it is already in use,
+/// e.g. by a nested call from a rayon task on the same thread).
+pub(crate) fn with_thread_workspace<R>(f: impl FnOnce(&mut Workspace) -> R) -> R {
+    THREAD_WORKSPACE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut ws) => f(&mut ws),
+        Err(_) => f(&mut Workspace::new()),
+    })
 }
