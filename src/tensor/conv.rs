@@ -208,7 +208,9 @@ pub fn conv2d_backward(
     need_input_grad: bool,
     need_bias_grad: bool,
 ) -> Result<Conv2dGrads> {
-    with_thread_workspace(|ws| backward_with(input, weight, grad_output, p, (need_input_grad, need_bias_grad), ws))
+    with_thread_workspace(|ws| {
+        backward_with(input, weight, grad_output, p, (need_input_grad, need_bias_grad), ws)
+    })
 }
 
 fn backward_with(
