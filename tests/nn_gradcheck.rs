@@ -153,6 +153,15 @@ mod spatial {
         }
 
         #[test]
+        fn upsampling(n in 1usize..3, c in 1usize..3, h in 1usize..5, w in 1usize..5, seed in 0u64..1000) {
+            // linear maps: the gradient is the adjoint (sum over each source's footprint)
+            let x = random(&[n, c, h, w], -1.0, 1.0, seed);
+            let mut store = ParamStore::new();
+            check_gradients(&mut store, std::slice::from_ref(&x), 8, &|t, v| ops::upsample_nearest2x(t, v[0]));
+            check_gradients(&mut store, &[x], 8, &|t, v| ops::upsample_bilinear2x(t, v[0]));
+        }
+
+        #[test]
         fn concat(n in 1usize..3, c1 in 1usize..4, c2 in 1usize..4, h in 1usize..4, w in 1usize..4, seed in 0u64..1000) {
             // ∂parts = the channel slices of ∂y; a part used twice gets both slices
             let (a, b) = (random(&[n, c1, h, w], -1.0, 1.0, seed), random(&[n, c2, h, w], -1.0, 1.0, seed + 1));
