@@ -4,7 +4,8 @@
 use super::batch::{for_sample_chunks, sum_partials};
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
-use super::winograd::{self, Problem};
+use super::winograd::{self, Epilogue, Problem, WinogradVariant};
+use super::winograd_wgrad;
 use super::workspace::{with_thread_workspace, Workspace};
 use super::Tensor;
 use crate::{Error, Result};
@@ -154,16 +155,59 @@ pub fn conv2d_into(
     ws: &mut Workspace,
     fuse_relu: bool,
 ) -> Result<()> {
+    conv2d_into_with(input, weight, bias, p, out, ws, fuse_relu, ConvAlgo::Auto)
+}
+
+/// How [`conv2d_into_with`] computes a convolution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConvAlgo {
+    /// Winograd for stride-1 3×3 layers with ≥ 16 channels in and out: F(4×4) when an
+    /// image has ≥ 32 output tiles of 4×4 and the batch ≥ 128, else F(2×2) when an image
+    /// has ≥ 32 tiles of 2×2 and the batch ≥ 512; otherwise im2col + GEMM (so small
+    /// batch-1 maps, e.g. 1×64×32×32, use im2col with a GEMM over both cores).
+    Auto,
+    /// im2col + GEMM (a 1×1 stride-1 layer is a plain GEMM).
+    Im2col,
+    /// Winograd F(2×2, 3×3): max relative error about 1e-6 of direct f32 conv.
+    WinogradF2,
+    /// Winograd F(4×4, 3×3): about 4× fewer multiplications, error about 1e-5.
+    WinogradF4,
+}
+
+/// [`conv2d_into`] with an explicit algorithm. Errors if a Winograd variant is asked
+/// for a layer that is not a stride-1, dilation-1 3×3 convolution with padding ≤ 2.
+#[allow(clippy::too_many_arguments)] // reason: conv2d_into's arguments plus the algorithm
+pub fn conv2d_into_with(
+    input: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    p: Conv2dParams,
+    out: &mut Tensor,
+    ws: &mut Workspace,
+    fuse_relu: bool,
+    algo: ConvAlgo,
+) -> Result<()> {
     let s = conv_shape("conv2d", input, weight, p)?;
     check_bias("conv2d", bias, s.cout)?;
     let g = s.geom;
+    let winograd = match algo {
+        ConvAlgo::Auto => winograd::choose(&g, s.batch, s.cin, s.cout),
+        ConvAlgo::Im2col => None,
+        ConvAlgo::WinogradF2 | ConvAlgo::WinogradF4 => {
+            if !winograd::fits(&g) {
+                return Err(Error::invalid(
+                    "conv2d algorithm",
+                    format!("{algo:?} needs a stride-1 3x3 conv, got {p:?}"),
+                ));
+            }
+            Some(if algo == ConvAlgo::WinogradF2 { WinogradVariant::F2 } else { WinogradVariant::F4 })
+        }
+    };
     out.resize_to(&[s.batch, s.cout, g.ho, g.wo]);
     let bias = bias.map(Tensor::data);
-    if let Some(variant) = winograd::choose(&g, s.cin, s.cout) {
-        winograd::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, variant);
-        for o in out.data_mut().chunks_mut(s.cout * g.cols()) {
-            bias_relu(o, g.cols(), bias, fuse_relu);
-        }
+    if let Some(variant) = winograd {
+        let epilogue = Epilogue { bias, relu: fuse_relu };
+        winograd::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, variant, epilogue);
         return Ok(());
     }
     let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
@@ -189,12 +233,17 @@ pub fn conv2d_into(
 
 /// Sum over batch and pixels of `grad_output` `[N, C, H, W]`: the bias gradient `[C]`.
 pub(crate) fn bias_grad(grad_output: &[f32], batch: usize, channels: usize, plane: usize) -> Tensor {
-    let mut gb = vec![0.0f32; channels];
-    for sample in grad_output.chunks_exact(channels * plane).take(batch) {
-        for (g, p) in gb.iter_mut().zip(sample.chunks_exact(plane)) {
-            *g += p.iter().map(|&v| f64::from(v)).sum::<f64>() as f32;
-        }
-    }
+    use rayon::prelude::*;
+    let gb = (0..channels)
+        .into_par_iter()
+        .map(|c| {
+            let planes = (0..batch).map(|n| &grad_output[(n * channels + c) * plane..][..plane]);
+            // f32 sums over runs of 256 vectorise; the runs are added in f64
+            let sum: f64 =
+                planes.flat_map(|p| p.chunks(256)).map(|ch| f64::from(ch.iter().sum::<f32>())).sum();
+            sum as f32
+        })
+        .collect();
     Tensor::from_vec(&[channels], gb).expect("bias gradient has one value per channel")
 }
 
@@ -235,17 +284,17 @@ fn backward_with(
         ));
     }
     let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
-    let winograd_input = need_input_grad && winograd::choose(&g, s.cin, s.cout).is_some();
-    if let (true, Some(gi)) = (winograd_input, grad_input.as_mut()) {
-        let variant = winograd::choose(&g, s.cin, s.cout).expect("checked above");
-        winograd::conv3x3_backward_input(
-            grad_output.data(),
-            weight.data(),
-            s.problem(),
-            gi.data_mut(),
-            ws,
-            variant,
-        );
+    let bias = need_bias_grad.then(|| bias_grad(grad_output.data(), s.batch, s.cout, g.cols()));
+    if let Some(variant) = winograd::choose(&g, s.batch, s.cin, s.cout) {
+        let mut grad_weight = Tensor::zeros(weight.shape());
+        if s.batch > 0 {
+            let (go, x) = (grad_output.data(), input.data());
+            winograd_wgrad::conv3x3_weight_grad(x, go, s.problem(), grad_weight.data_mut(), ws, variant);
+            if let Some(gi) = grad_input.as_mut() {
+                winograd::conv3x3_backward_input(go, weight.data(), s.problem(), gi.data_mut(), ws, variant);
+            }
+        }
+        return Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias });
     }
     let (in_per, out_per) = (s.cin * g.h * g.w, s.cout * g.cols());
     let pointwise = s.is_pointwise();
@@ -253,7 +302,7 @@ fn backward_with(
     let dw_len = s.cout * g.rows();
     let scratch = dw_len + 2 * col_len;
     let (x, wt, go) = (input.data(), weight.data(), grad_output.data());
-    let gi_slice = if winograd_input { None } else { grad_input.as_mut().map(Tensor::data_mut) };
+    let gi_slice = grad_input.as_mut().map(Tensor::data_mut);
     let chunks = for_sample_chunks(s.batch, gi_slice, in_per, ws, scratch, |samples, gi, buf, par| {
         let (dw, rest) = buf.split_at_mut(dw_len);
         let (col, colg) = rest.split_at_mut(col_len);
@@ -285,7 +334,6 @@ fn backward_with(
         sum_partials(ws, chunks, scratch, dw_len, &mut dwt);
         transpose_into(&dwt, g.rows(), s.cout, grad_weight.data_mut());
     }
-    let bias = need_bias_grad.then(|| bias_grad(go, s.batch, s.cout, g.cols()));
     Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias })
 }
 

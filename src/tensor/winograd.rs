@@ -23,22 +23,49 @@ pub enum WinogradVariant {
 }
 
 /// Tiles per block (one block: consecutive tile rows of one image).
-const BLOCK_TILES: usize = 64;
+const BLOCK_TILES: usize = 128;
 /// Output rows per parallel unit of the final NHWC → NCHW copy.
 const BAND_ROWS: usize = 16;
 
-/// Whether a convolution with geometry `g` takes the Winograd path, and with which tiling.
-pub(crate) fn choose(g: &ColGeom, cin: usize, cout: usize) -> Option<WinogradVariant> {
-    let fits = (g.kh, g.kw) == (3, 3)
+/// Whether Winograd can compute a convolution with geometry `g` at all.
+pub(crate) fn fits(g: &ColGeom) -> bool {
+    (g.kh, g.kw) == (3, 3)
         && g.stride == (1, 1)
         && g.dilation == (1, 1)
         && g.padding.0 <= 2
         && g.padding.1 <= 2
-        && cin >= 16
-        && cout >= 16
-        && g.ho >= 4
-        && g.wo >= 4;
-    fits.then_some(if g.ho >= 8 && g.wo >= 8 { WinogradVariant::F4 } else { WinogradVariant::F2 })
+}
+
+/// Whether a convolution with geometry `g` over `batch` images takes the Winograd path,
+/// and with which tiling. Small tile counts make the per-position GEMMs too thin (and
+/// leave cores idle), so they go to im2col + GEMM instead.
+pub(crate) fn choose(g: &ColGeom, batch: usize, cin: usize, cout: usize) -> Option<WinogradVariant> {
+    if !fits(g) || cin < 16 || cout < 16 {
+        return None;
+    }
+    let per_image = |m: usize| g.ho.div_ceil(m) * g.wo.div_ceil(m);
+    if per_image(4) >= 32 && batch * per_image(4) >= 128 {
+        Some(WinogradVariant::F4)
+    } else if per_image(2) >= 32 && batch * per_image(2) >= 512 {
+        Some(WinogradVariant::F2)
+    } else {
+        None
+    }
+}
+
+/// Tile rows per block: about `BLOCK_TILES` tiles, but at least two blocks per worker
+/// when the batch has that many tile rows, so both cores work on one small image.
+pub(crate) fn rows_per_block(batch: usize, ty: usize, tx: usize) -> usize {
+    let threads = rayon::current_num_threads().max(1);
+    let balance = (batch * ty / (2 * threads)).max(1);
+    BLOCK_TILES.div_ceil(tx).min(balance).clamp(1, ty)
+}
+
+/// What to apply to each output value on its way out: `relu?(v + bias[k])`.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Epilogue<'a> {
+    pub bias: Option<&'a [f32]>,
+    pub relu: bool,
 }
 
 /// Problem sizes of one Winograd call.
@@ -53,7 +80,7 @@ pub(crate) struct Problem {
 }
 
 /// Forward: `x` `[N, Cin, H, W]`, `weight` `[Cout, Cin, 3, 3]` into `out`
-/// `[N, Cout, H + 2p − 2, W + 2p − 2]` (no bias).
+/// `[N, Cout, H + 2p − 2, W + 2p − 2]`, with `epilogue` (bias, ReLU) applied.
 pub(crate) fn conv3x3(
     x: &[f32],
     weight: &[f32],
@@ -61,10 +88,11 @@ pub(crate) fn conv3x3(
     out: &mut [f32],
     ws: &mut Workspace,
     v: WinogradVariant,
+    epilogue: Epilogue,
 ) {
     match v {
-        WinogradVariant::F2 => run::<2, 4, F2>(x, weight, false, p, out, ws),
-        WinogradVariant::F4 => run::<4, 6, F4>(x, weight, false, p, out, ws),
+        WinogradVariant::F2 => run::<2, 4, F2>(x, weight, false, p, out, ws, epilogue),
+        WinogradVariant::F4 => run::<4, 6, F4>(x, weight, false, p, out, ws, epilogue),
     }
 }
 
@@ -88,12 +116,12 @@ pub(crate) fn conv3x3_backward_input(
         padding: (2 - p.padding.0, 2 - p.padding.1),
     };
     match v {
-        WinogradVariant::F2 => run::<2, 4, F2>(grad_out, weight, true, q, grad_in, ws),
-        WinogradVariant::F4 => run::<4, 6, F4>(grad_out, weight, true, q, grad_in, ws),
+        WinogradVariant::F2 => run::<2, 4, F2>(grad_out, weight, true, q, grad_in, ws, Epilogue::default()),
+        WinogradVariant::F4 => run::<4, 6, F4>(grad_out, weight, true, q, grad_in, ws, Epilogue::default()),
     }
 }
 
-fn round_up(v: usize, to: usize) -> usize {
+pub(crate) fn round_up(v: usize, to: usize) -> usize {
     v.div_ceil(to) * to
 }
 
@@ -134,6 +162,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     p: Problem,
     out: &mut [f32],
     ws: &mut Workspace,
+    epilogue: Epilogue,
 ) {
     let (cp, kp) = (round_up(p.cin, LANES), round_up(p.cout, LANES));
     let (h, w) = (p.h, p.w);
@@ -151,7 +180,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     });
 
     // blocks of tile rows, their output regions in the NHWC buffer
-    let rows_per_block = BLOCK_TILES.div_ceil(tx).clamp(1, ty);
+    let rows_per_block = rows_per_block(p.batch, ty, tx);
     let blocks_per_image = ty.div_ceil(rows_per_block);
     let blocks = p.batch * blocks_per_image;
     let row_len = tx * M * kp;
@@ -231,7 +260,16 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
                 for r in 0..rows {
                     let y = bi * BAND_ROWS + r;
                     let src = &oh_ref[(n * ty * M + y) * row_len..][..wo * kp];
-                    to_planes(src, kp, kb * LANES, wo, r * wo, &mut dst);
+                    let bias = epilogue.bias.map(|b| &b[kb * LANES..]);
+                    to_planes(
+                        src,
+                        kp,
+                        kb * LANES,
+                        wo,
+                        r * wo,
+                        &mut dst,
+                        Epilogue { bias, relu: epilogue.relu },
+                    );
                 }
             });
         });
@@ -241,25 +279,42 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws.put(2, oh);
 }
 
+/// A 16×16 register transpose: `t[i][j] = m[j][i]`.
+#[inline(always)]
+fn transpose16(m: &[[f32; LANES]; LANES], t: &mut [[f32; LANES]; LANES]) {
+    for (j, row) in m.iter().enumerate() {
+        for (i, &v) in row.iter().enumerate() {
+            t[i][j] = v;
+        }
+    }
+}
+
 /// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost
 /// into `row` (`w × cp`, channels `cin..cp` zero), through 16×16 register tiles.
-fn to_channels_innermost<'a>(
+pub(crate) fn to_channels_innermost<'a>(
     plane: impl Fn(usize) -> &'a [f32],
     cin: usize,
     w: usize,
     cp: usize,
     row: &mut [f32],
 ) {
+    let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
     for cb in (0..cp).step_by(LANES) {
         let cn = LANES.min(cin.saturating_sub(cb));
         for xb in (0..w).step_by(LANES) {
             let xn = LANES.min(w - xb);
-            let mut t = [[0.0f32; LANES]; LANES];
-            for c in 0..cn {
-                for (tx, &v) in t.iter_mut().zip(&plane(cb + c)[xb..xb + xn]) {
-                    tx[c] = v;
+            if cn < LANES || xn < LANES {
+                m = [[0.0f32; LANES]; LANES];
+            }
+            for (c, r) in m.iter_mut().enumerate().take(cn) {
+                let src = &plane(cb + c)[xb..];
+                if xn == LANES {
+                    *r = src[..LANES].try_into().expect("a lane is LANES long");
+                } else {
+                    r[..xn].iter_mut().zip(src).for_each(|(d, &v)| *d = v);
                 }
             }
+            transpose16(&m, &mut t);
             for (xx, tx) in t.iter().enumerate().take(xn) {
                 row[(xb + xx) * cp + cb..][..LANES].copy_from_slice(tx);
             }
@@ -268,19 +323,39 @@ fn to_channels_innermost<'a>(
 }
 
 /// Copies lanes `k0..k0 + dst.len()` of a channels-innermost row `src` (`wo × kp`) into
-/// the planes `dst[e][at..at + wo]`, through 16×16 register tiles.
-fn to_planes(src: &[f32], kp: usize, k0: usize, wo: usize, at: usize, dst: &mut [&mut [f32]]) {
+/// the planes `dst[e][at..at + wo]`, through 16×16 register tiles, applying `epilogue`
+/// (its bias starts at lane `k0`).
+fn to_planes(
+    src: &[f32],
+    kp: usize,
+    k0: usize,
+    wo: usize,
+    at: usize,
+    dst: &mut [&mut [f32]],
+    epilogue: Epilogue,
+) {
+    let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
     for xb in (0..wo).step_by(LANES) {
         let xn = LANES.min(wo - xb);
-        let mut t = [[0.0f32; LANES]; LANES];
-        for xx in 0..xn {
-            let px = &src[(xb + xx) * kp + k0..][..LANES];
-            for (e, &v) in px.iter().enumerate() {
-                t[e][xx] = v;
+        for (xx, r) in m.iter_mut().enumerate().take(xn) {
+            *r = src[(xb + xx) * kp + k0..][..LANES].try_into().expect("a lane is LANES long");
+        }
+        transpose16(&m, &mut t);
+        for (e, te) in t.iter_mut().enumerate().take(dst.len()) {
+            let b = epilogue.bias.map_or(0.0, |b| b[e]);
+            match (b != 0.0, epilogue.relu) {
+                (true, true) => te.iter_mut().for_each(|v| *v = (*v + b).max(0.0)),
+                (true, false) => te.iter_mut().for_each(|v| *v += b),
+                (false, true) => te.iter_mut().for_each(|v| *v = v.max(0.0)),
+                (false, false) => {}
             }
         }
         for (d, te) in dst.iter_mut().zip(&t) {
-            d[at + xb..at + xb + xn].copy_from_slice(&te[..xn]);
+            if xn == LANES {
+                d[at + xb..at + xb + LANES].copy_from_slice(te);
+            } else {
+                d[at + xb..at + xb + xn].iter_mut().zip(te).for_each(|(d, &v)| *d = v);
+            }
         }
     }
 }
