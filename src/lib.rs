@@ -23,6 +23,7 @@ pub mod data;
 pub mod error;
 pub mod geom;
 pub mod io;
+pub mod model;
 pub mod nn;
 pub mod parallel;
 pub mod raster;

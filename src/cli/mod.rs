@@ -4,6 +4,7 @@
 //! problem), 2 on a usage error (clap's own message).
 
 mod info;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Print the version, the enabled features and the thread count.
     Info,
+    /// Train FCN-DOL on a dataset (phase contours, dual or mask).
+    Train(train::TrainArgs),
 }
 
 /// Options every subcommand may read.
@@ -51,6 +54,7 @@ pub fn run() -> i32 {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),
+        Command::Train(args) => train::run(&global, args),
     };
     match result {
         Ok(()) => 0,

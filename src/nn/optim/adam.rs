@@ -89,3 +89,18 @@ impl Optimizer for Adam {
         self.config.lr = lr;
     }
 }
+
+impl Adam {
+    /// The state for a checkpoint: per parameter (store order) the first and second
+    /// moments (`None` before its first step) and its step count.
+    pub fn state(&self) -> (&[Option<Vec<f32>>], &[Option<Vec<f32>>], &[u64]) {
+        (&self.first, &self.second, &self.steps)
+    }
+
+    /// Restores a state taken by [`Adam::state`] (resuming a run).
+    pub fn set_state(&mut self, first: Vec<Option<Vec<f32>>>, second: Vec<Option<Vec<f32>>>, steps: Vec<u64>) {
+        self.first = first;
+        self.second = second;
+        self.steps = steps;
+    }
+}

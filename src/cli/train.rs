@@ -1,0 +1,192 @@
+//! `pileseg train`: trains FCN-DOL on a dataset folder (phase `contours`, `dual` or
+//! `mask`), with checkpoints every N steps and `--resume` after a kill.
+
+use super::Global;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use pileseg::model::synthetic::box_piles;
+use pileseg::model::{ClickEncoding, FcnDol, FcnDolConfig, Phase, TrainEvent, TrainOptions, TrainScene, Trainer};
+use pileseg::{Error, Result};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `pileseg train`.
+#[derive(Args)]
+pub struct TrainArgs {
+    /// Dataset root (scene folders with scene.json).
+    #[arg(long, required_unless_present = "synthetic")]
+    data: Option<PathBuf>,
+    /// Where the final weights go (safetensors).
+    #[arg(long)]
+    out: PathBuf,
+    /// contours, dual or mask (the λe = 0 ablation).
+    #[arg(long, default_value = "dual")]
+    phase: Phase,
+    /// Initial weights (phase one's output for phase dual); sets the architecture.
+    #[arg(long)]
+    init: Option<PathBuf>,
+    /// Epochs in total.
+    #[arg(long, default_value_t = 10)]
+    epochs: usize,
+    /// Adam learning rate.
+    #[arg(long, default_value_t = 1e-3)]
+    lr: f32,
+    /// Samples per step.
+    #[arg(long, default_value_t = 4)]
+    batch: usize,
+    /// Seed of initialisation, order, clicks and augmentation.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Fraction of the scenes (the last ones) kept for validation.
+    #[arg(long, default_value_t = 0.1)]
+    val_fraction: f64,
+    /// Checkpoint file (default: OUT with extension .ckpt.safetensors).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Steps between checkpoints.
+    #[arg(long, default_value_t = 50)]
+    checkpoint_every: usize,
+    /// Continue the run saved in the checkpoint.
+    #[arg(long)]
+    resume: bool,
+    /// Channels per level of a new model.
+    #[arg(long, value_delimiter = ',', default_values_t = FcnDolConfig::default().widths)]
+    widths: Vec<usize>,
+    /// Residual blocks per level of a new model.
+    #[arg(long, default_value_t = 1)]
+    blocks: usize,
+    /// Working width and height of a new model.
+    #[arg(long, value_delimiter = 'x', default_value = "160x120")]
+    size: Vec<usize>,
+    /// Click encoding of a new model: translated or disk.
+    #[arg(long, default_value = "translated")]
+    click: String,
+    /// Use at most this many scenes.
+    #[arg(long)]
+    max_scenes: Option<usize>,
+    /// Train on N synthetic box piles instead of a dataset (a smoke test).
+    #[arg(long)]
+    synthetic: Option<usize>,
+    /// Append one JSON line per epoch to this file.
+    #[arg(long)]
+    log: Option<PathBuf>,
+}
+
+fn model_config(args: &TrainArgs) -> Result<FcnDolConfig> {
+    let click = match args.click.as_str() {
+        "translated" => ClickEncoding::Translated,
+        "disk" => ClickEncoding::Disk,
+        other => return Err(Error::invalid("--click", format!("`{other}` is not translated or disk"))),
+    };
+    let [width, height] = args.size[..] else {
+        return Err(Error::invalid("--size", format!("{:?} is not WxH", args.size)));
+    };
+    let config = FcnDolConfig { widths: args.widths.clone(), blocks: args.blocks, click, width, height, ..FcnDolConfig::default() };
+    config.validate()?;
+    Ok(config)
+}
+
+/// The scene folders of `root` in name order.
+pub fn scene_dirs(root: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(root).map_err(|e| Error::io(root, e))?;
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join(pileseg::data::folder::SCENE_JSON).is_file())
+        .collect();
+    dirs.sort();
+    if dirs.is_empty() {
+        return Err(Error::invalid("--data", format!("{} holds no scene folder (with scene.json)", root.display())));
+    }
+    Ok(dirs)
+}
+
+fn load_scenes(args: &TrainArgs, config: &FcnDolConfig, quiet: bool) -> Result<Vec<TrainScene>> {
+    if let Some(n) = args.synthetic {
+        return box_piles(n, args.seed.wrapping_add(1_000_000), config);
+    }
+    let root = args.data.as_ref().expect("clap requires --data without --synthetic");
+    let mut dirs = scene_dirs(root)?;
+    dirs.truncate(args.max_scenes.unwrap_or(usize::MAX));
+    let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
+    bar.set_message("loading scenes");
+    let scenes = dirs
+        .iter()
+        .map(|d| {
+            bar.inc(1);
+            TrainScene::from_scene(&pileseg::data::read_scene(d)?, config)
+        })
+        .collect();
+    bar.finish_and_clear();
+    scenes
+}
+
+/// Runs `pileseg train`.
+pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
+    let checkpoint = args.checkpoint.clone().unwrap_or_else(|| args.out.with_extension("ckpt.safetensors"));
+    let mut trainer = if args.resume {
+        Trainer::resume(&checkpoint, Some(args.epochs))?
+    } else {
+        let model = match &args.init {
+            Some(path) => FcnDol::load(path)?,
+            None => FcnDol::new(&model_config(&args)?, args.seed)?,
+        };
+        let options = TrainOptions {
+            phase: args.phase,
+            epochs: args.epochs,
+            lr: args.lr,
+            batch: args.batch,
+            seed: args.seed,
+            checkpoint_every: args.checkpoint_every,
+            checkpoint: Some(checkpoint.clone()),
+            ..TrainOptions::default()
+        };
+        Trainer::new(model, options)?
+    };
+    let config = trainer.model.config().clone();
+    let scenes = load_scenes(&args, &config, global.quiet)?;
+    let n_val = ((scenes.len() as f64 * args.val_fraction).ceil() as usize).min(scenes.len().saturating_sub(1));
+    let (train, val) = scenes.split_at(scenes.len() - n_val);
+    eprintln!(
+        "training {} scenes, validating {}, {} parameters, {:?}, from epoch {} step {}",
+        train.len(),
+        val.len(),
+        trainer.model.store.num_scalars(),
+        trainer.state.options.phase,
+        trainer.state.epoch,
+        trainer.state.step
+    );
+    let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
+    bar.set_style(
+        ProgressStyle::with_template("epoch {prefix} [{bar:30}] {pos}/{len} {msg}").expect("valid template"),
+    );
+    let mut log = match &args.log {
+        Some(p) => Some(std::fs::OpenOptions::new().create(true).append(true).open(p).map_err(|e| Error::io(p, e))?),
+        None => None,
+    };
+    let mut log_error = None;
+    trainer.run(train, val, &mut |event| match event {
+        TrainEvent::Step { epoch, batch, loss, samples_per_s, eta_s } => {
+            bar.set_length(batch.1 as u64);
+            bar.set_position(batch.0 as u64);
+            bar.set_prefix(format!("{}/{}", epoch.0 + 1, epoch.1));
+            bar.set_message(format!("loss {loss:.1} · {samples_per_s:.1} samples/s · ETA {:.0} min", eta_s / 60.0));
+        }
+        TrainEvent::Epoch(report) => {
+            let line = serde_json::to_string(report).expect("report serializes");
+            bar.println(&line);
+            if let (Some(f), Some(p)) = (log.as_mut(), &args.log) {
+                if let Err(e) = writeln!(f, "{line}") {
+                    log_error = Some(Error::io(p, e));
+                }
+            }
+        }
+        TrainEvent::Checkpoint(_) => {}
+    })?;
+    bar.finish_and_clear();
+    if let Some(e) = log_error {
+        return Err(e);
+    }
+    trainer.model.save(&args.out)?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}

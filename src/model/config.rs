@@ -1,0 +1,103 @@
+//! [`FcnDolConfig`]: the architecture and input encoding of an FCN-DOL model, stored as
+//! JSON in the safetensors metadata of its weights so that a file describes itself.
+
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// How the click reaches the network (the ablation of `docs/training.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClickEncoding {
+    /// The paper's encoding: a copy of the normalised depth (and its validity) translated
+    /// so that the click is at the image centre, zero outside. The mask is predicted in
+    /// that click-centred frame and translated back.
+    Translated,
+    /// A distance-map channel `max(0, 1 − d / r)` around the click (`r` =
+    /// [`DISK_RADIUS_FRACTION`] of the image diagonal); the mask is predicted in the
+    /// image frame.
+    Disk,
+}
+
+/// Radius of the [`ClickEncoding::Disk`] distance map, as a fraction of the diagonal.
+pub const DISK_RADIUS_FRACTION: f32 = 0.1;
+
+/// The architecture of [`super::FcnDol`] and the resolution it works at.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FcnDolConfig {
+    /// Channels per level, top to bottom; each level below the first halves the size.
+    /// Fewer filters at the bottleneck than a U-Net doubling scheme (the paper's future work).
+    pub widths: Vec<usize>,
+    /// Residual blocks per encoder level.
+    pub blocks: usize,
+    /// GroupNorm groups (divides every width).
+    pub groups: usize,
+    /// Click encoding.
+    pub click: ClickEncoding,
+    /// Working width in pixels: every depth map is resized to `width × height`.
+    pub width: usize,
+    /// Working height in pixels.
+    pub height: usize,
+}
+
+impl Default for FcnDolConfig {
+    /// The shipped configuration: 160×120, widths 16-32-48-48, one block per level.
+    fn default() -> Self {
+        FcnDolConfig {
+            widths: vec![16, 32, 48, 48],
+            blocks: 1,
+            groups: 4,
+            click: ClickEncoding::Translated,
+            width: 160,
+            height: 120,
+        }
+    }
+}
+
+impl FcnDolConfig {
+    /// A very small network for tests (widths 8-8-8, 64×48).
+    pub fn tiny() -> Self {
+        FcnDolConfig { widths: vec![8, 8, 8], blocks: 1, groups: 2, width: 64, height: 48, ..Self::default() }
+    }
+
+    /// Input channels: depth and validity, plus the click channels.
+    pub fn in_channels(&self) -> usize {
+        match self.click {
+            ClickEncoding::Translated => 4,
+            ClickEncoding::Disk => 3,
+        }
+    }
+
+    /// The factor the working size must be a multiple of: `2^(levels − 1)`.
+    pub fn size_multiple(&self) -> usize {
+        1 << self.widths.len().saturating_sub(1)
+    }
+
+    /// Errors unless the configuration describes a buildable network.
+    pub fn validate(&self) -> Result<()> {
+        let f = self.size_multiple();
+        let bad = |msg: String| Err(Error::invalid("fcn-dol config", msg));
+        if self.widths.is_empty() || self.widths.contains(&0) {
+            return bad(format!("widths {:?} must be non-empty and positive", self.widths));
+        }
+        if self.groups == 0 || self.widths.iter().any(|w| w % self.groups != 0) {
+            return bad(format!("{} groups must divide every width {:?}", self.groups, self.widths));
+        }
+        if self.width == 0 || self.height == 0 || self.width % f != 0 || self.height % f != 0 {
+            return bad(format!("working size {}x{} must be a positive multiple of {f}", self.width, self.height));
+        }
+        Ok(())
+    }
+
+    /// The JSON stored under the metadata key `config`.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("config serializes")
+    }
+
+    /// Parses the JSON of [`FcnDolConfig::to_json`] and validates it.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let c: FcnDolConfig = serde_json::from_str(text)
+            .map_err(|e| Error::invalid("fcn-dol config", format!("bad JSON `{text}`: {e}")))?;
+        c.validate()?;
+        Ok(c)
+    }
+}

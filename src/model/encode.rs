@@ -1,0 +1,177 @@
+//! The network input: a depth map resized to the working resolution, normalised robustly
+//! per image, with its validity, and the click (see [`ClickEncoding`]).
+//!
+//! Normalisation: over the valid pixels (finite, > 0), `m` = median and
+//! `s = 1.4826 · MAD` (the median absolute deviation, a robust standard deviation, floored
+//! at 1e-6 · |m|); a valid pixel becomes `clamp((m − d) / s, −4, 4)` (positive = nearer
+//! than the median), an invalid one 0, and the validity channel holds 1 or 0.
+//!
+//! Channels: 0 normalised depth, 1 validity, then for [`ClickEncoding::Translated`]
+//! 2 and 3 the same two translated so that the click lands on the centre pixel
+//! `(W/2, H/2)` (0 where the shifted copy has no source), for [`ClickEncoding::Disk`]
+//! 2 the distance map `max(0, 1 − |p − click| / r)`.
+
+use super::config::{ClickEncoding, DISK_RADIUS_FRACTION};
+use crate::Raster;
+
+/// Whether a depth value is a measurement (finite and positive).
+#[inline]
+pub fn is_valid_depth(d: f32) -> bool {
+    d.is_finite() && d > 0.0
+}
+
+/// Nearest-neighbour resampling of `src` to `width × height` into `out` (pixel centres
+/// aligned: destination `x` reads source `⌊(x + ½) · W / width⌋`).
+pub fn resize_nearest<T: Copy>(src: &Raster<T>, width: usize, height: usize, out: &mut Vec<T>) {
+    out.clear();
+    for y in 0..height {
+        let sy = ((2 * y + 1) * src.height / (2 * height)).min(src.height - 1);
+        let row = src.row(sy);
+        out.extend((0..width).map(|x| row[((2 * x + 1) * src.width / (2 * width)).min(src.width - 1)]));
+    }
+}
+
+/// The working-resolution pixel of input pixel `(x, y)` of an `input_w × input_h` map.
+pub fn to_working(click: (usize, usize), input: (usize, usize), working: (usize, usize)) -> (usize, usize) {
+    ((click.0 * working.0 / input.0).min(working.0 - 1), (click.1 * working.1 / input.1).min(working.1 - 1))
+}
+
+/// The shift `(dx, dy)` with `translated(p) = original(p + shift)`, putting `click` at the
+/// centre of a `width × height` image.
+pub fn centre_shift(click: (usize, usize), width: usize, height: usize) -> (i64, i64) {
+    (click.0 as i64 - (width / 2) as i64, click.1 as i64 - (height / 2) as i64)
+}
+
+/// `out(x, y) = src(x + dx, y + dy)`, `fill` where that is outside; planes `width × height`.
+pub fn translate(src: &[f32], width: usize, height: usize, (dx, dy): (i64, i64), fill: f32, out: &mut [f32]) {
+    for y in 0..height {
+        let sy = y as i64 + dy;
+        let row = &mut out[y * width..(y + 1) * width];
+        if sy < 0 || sy >= height as i64 {
+            row.fill(fill);
+            continue;
+        }
+        let src_row = &src[sy as usize * width..(sy as usize + 1) * width];
+        for (x, o) in row.iter_mut().enumerate() {
+            let sx = x as i64 + dx;
+            *o = if sx < 0 || sx >= width as i64 { fill } else { src_row[sx as usize] };
+        }
+    }
+}
+
+/// The median and robust scale of the valid values of `depth` (`None` if none is valid);
+/// `scratch` is reused.
+pub fn robust_stats(depth: &[f32], scratch: &mut Vec<f32>) -> Option<(f32, f32)> {
+    scratch.clear();
+    scratch.extend(depth.iter().copied().filter(|&d| is_valid_depth(d)));
+    if scratch.is_empty() {
+        return None;
+    }
+    let mid = scratch.len() / 2;
+    let median = *scratch.select_nth_unstable_by(mid, f32::total_cmp).1;
+    scratch.iter_mut().for_each(|v| *v = (*v - median).abs());
+    let mad = *scratch.select_nth_unstable_by(mid, f32::total_cmp).1;
+    Some((median, (1.4826 * mad).max(1e-6 * median.abs()).max(f32::MIN_POSITIVE)))
+}
+
+/// Writes the network input `[C, H, W]` (see the module doc) of a working-resolution
+/// `depth` (`width × height`, invalid = non-finite or ≤ 0) clicked at `click` into `out`
+/// (length `C·H·W`). `scratch` is reused. A map without any valid pixel encodes as zeros.
+pub fn encode_input(
+    depth: &[f32],
+    (width, height): (usize, usize),
+    click: (usize, usize),
+    encoding: ClickEncoding,
+    scratch: &mut Vec<f32>,
+    out: &mut [f32],
+) {
+    let hw = width * height;
+    debug_assert_eq!(depth.len(), hw);
+    let (median, scale) = robust_stats(depth, scratch).unwrap_or((0.0, 1.0));
+    let (plane0, rest) = out.split_at_mut(hw);
+    let (plane1, rest) = rest.split_at_mut(hw);
+    for ((&d, n), v) in depth.iter().zip(plane0.iter_mut()).zip(plane1.iter_mut()) {
+        let valid = is_valid_depth(d);
+        *n = if valid { ((median - d) / scale).clamp(-4.0, 4.0) } else { 0.0 };
+        *v = f32::from(u8::from(valid));
+    }
+    match encoding {
+        ClickEncoding::Translated => {
+            let shift = centre_shift(click, width, height);
+            let (plane2, plane3) = rest.split_at_mut(hw);
+            translate(plane0, width, height, shift, 0.0, plane2);
+            translate(plane1, width, height, shift, 0.0, &mut plane3[..hw]);
+        }
+        ClickEncoding::Disk => {
+            let r = DISK_RADIUS_FRACTION * ((width * width + height * height) as f32).sqrt();
+            let (cx, cy) = (click.0 as f32, click.1 as f32);
+            for (i, o) in rest[..hw].iter_mut().enumerate() {
+                let (x, y) = ((i % width) as f32, (i / width) as f32);
+                *o = (1.0 - ((x - cx).powi(2) + (y - cy).powi(2)).sqrt() / r).max(0.0);
+            }
+        }
+    }
+}
+
+/// Bilinear resampling of the plane `src` (`sw × sh`) to `dst` (pixel centres aligned,
+/// edges clamped).
+pub fn resize_bilinear(src: &[f32], (sw, sh): (usize, usize), dst: &mut Raster<f32>) {
+    let (dw, dh) = (dst.width, dst.height);
+    let fx = sw as f32 / dw as f32;
+    let fy = sh as f32 / dh as f32;
+    for y in 0..dh {
+        let syf = ((y as f32 + 0.5) * fy - 0.5).clamp(0.0, (sh - 1) as f32);
+        let (y0, ty) = (syf as usize, syf.fract());
+        let y1 = (y0 + 1).min(sh - 1);
+        for x in 0..dw {
+            let sxf = ((x as f32 + 0.5) * fx - 0.5).clamp(0.0, (sw - 1) as f32);
+            let (x0, tx) = (sxf as usize, sxf.fract());
+            let x1 = (x0 + 1).min(sw - 1);
+            let top = src[y0 * sw + x0] * (1.0 - tx) + src[y0 * sw + x1] * tx;
+            let bottom = src[y1 * sw + x0] * (1.0 - tx) + src[y1 * sw + x1] * tx;
+            dst.data[y * dw + x] = top * (1.0 - ty) + bottom * ty;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robust_stats_ignore_invalid_and_outliers() {
+        let mut d = vec![1.0f32, 1.1, 0.9, 1.0, 1.05, 0.95, 1.0];
+        d.extend([0.0, f32::INFINITY, f32::NAN, 500.0]);
+        let (m, s) = robust_stats(&d, &mut Vec::new()).unwrap();
+        assert_eq!(m, 1.0);
+        assert!(s > 0.01 && s < 0.2, "scale {s}");
+        assert!(robust_stats(&[0.0, f32::INFINITY], &mut Vec::new()).is_none());
+    }
+
+    #[test]
+    fn translated_copy_puts_the_click_at_the_centre() {
+        let (w, h) = (8, 6);
+        let depth: Vec<f32> = (0..w * h).map(|i| 1.0 + i as f32 * 0.01).collect();
+        let mut out = vec![0.0; 4 * w * h];
+        encode_input(&depth, (w, h), (1, 5), ClickEncoding::Translated, &mut Vec::new(), &mut out);
+        let (plane0, plane2) = (&out[..w * h], &out[2 * w * h..3 * w * h]);
+        assert_eq!(plane2[3 * w + 4], plane0[5 * w + 1]);
+        // (0, 0) of the copy reads (−3, 2) of the original: outside, so 0 and invalid.
+        assert_eq!(out[3 * w * h], 0.0);
+        assert_eq!(out[3 * w * h + 3 * w + 4], 1.0);
+    }
+
+    #[test]
+    fn nearest_and_bilinear_keep_constants_and_corners() {
+        let src = Raster::from_vec(4, 2, (0..8).map(|v| v as f32).collect()).unwrap();
+        let mut out = Vec::new();
+        resize_nearest(&src, 2, 1, &mut out);
+        assert_eq!(out, vec![5.0, 7.0]);
+        let mut big = Raster::filled(8, 4, 0.0f32);
+        resize_bilinear(&[2.5; 8], (4, 2), &mut big);
+        assert!(big.data.iter().all(|&v| (v - 2.5).abs() < 1e-6));
+        resize_bilinear(&src.data, (4, 2), &mut big);
+        assert_eq!(big.data[0], 0.0);
+        assert_eq!(big.data[31], 7.0);
+    }
+}

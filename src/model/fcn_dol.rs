@@ -1,0 +1,96 @@
+//! [`FcnDol`]: a network with its parameters and configuration, saved to and loaded from
+//! safetensors (the configuration as JSON under the metadata key `config`).
+
+use super::net::{Network, NetworkBuffers};
+use super::FcnDolConfig;
+use crate::nn::{save_weights, ParamStore, Tape, Var, CONFIG_KEY};
+use crate::tensor::Tensor;
+use crate::{Error, Result};
+use safetensors::tensor::{Dtype, SafeTensors};
+use std::path::Path;
+
+/// The FCN-DOL model: architecture, parameters and layers.
+#[derive(Clone, Debug)]
+pub struct FcnDol {
+    /// The parameters, in registration order.
+    pub store: ParamStore,
+    net: Network,
+}
+
+impl FcnDol {
+    /// A freshly initialised model (Kaiming/He-uniform weights from `seed`).
+    pub fn new(config: &FcnDolConfig, seed: u64) -> Result<Self> {
+        let mut store = ParamStore::new();
+        let net = Network::new(&mut store, config, seed)?;
+        Ok(FcnDol { store, net })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &FcnDolConfig {
+        self.net.config()
+    }
+
+    /// The layers.
+    pub fn network(&self) -> &Network {
+        &self.net
+    }
+
+    /// The taped forward of input `x` `[N, C, H, W]`: logits `[N, 2, H, W]`.
+    pub fn forward(&self, tape: &mut Tape<'_>, x: Var) -> Result<Var> {
+        self.net.forward(tape, x)
+    }
+
+    /// The tape-free forward into reused buffers: logits `[N, 2, H, W]`.
+    pub fn infer<'b>(&self, x: &Tensor, buffers: &'b mut NetworkBuffers) -> Result<&'b Tensor> {
+        self.net.infer(&self.store, x, buffers)
+    }
+
+    /// Writes the weights (safetensors, config in the metadata) atomically to `path`.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        save_weights(&self.store, path, &self.config().to_json())
+    }
+
+    /// Loads a weights file written by [`FcnDol::save`].
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Parses the bytes of a weights file (`origin` names it in errors): the config from
+    /// the metadata, then every tensor of the architecture with its shape, nothing else.
+    pub fn from_bytes(bytes: &[u8], origin: impl AsRef<Path>) -> Result<Self> {
+        let origin = origin.as_ref();
+        let fmt = |msg: String| Error::format(origin, msg);
+        let (_, header) =
+            SafeTensors::read_metadata(bytes).map_err(|e| fmt(format!("not a safetensors file: {e}")))?;
+        let config_json = header
+            .metadata()
+            .as_ref()
+            .and_then(|m| m.get(CONFIG_KEY))
+            .ok_or_else(|| fmt(format!("no `{CONFIG_KEY}` in the metadata: not an FCN-DOL weights file")))?;
+        let config = FcnDolConfig::from_json(config_json).map_err(|e| fmt(e.to_string()))?;
+        let file = SafeTensors::deserialize(bytes).map_err(|e| fmt(format!("not a safetensors file: {e}")))?;
+        let mut model = FcnDol::new(&config, 0)?;
+        let expected = model.store.len();
+        if file.len() != expected {
+            return Err(fmt(format!("{} tensors, the configured model has {expected}", file.len())));
+        }
+        let names: Vec<String> = model.store.iter().map(|(_, n, _)| n.to_string()).collect();
+        for (name, tensor) in names.iter().zip(model.store.tensors_mut()) {
+            let view = file.tensor(name).map_err(|_| fmt(format!("tensor `{name}` is missing")))?;
+            if view.dtype() != Dtype::F32 || view.shape() != tensor.shape() {
+                return Err(fmt(format!(
+                    "tensor `{name}` is {:?} {:?}, the model expects F32 {:?}",
+                    view.dtype(),
+                    view.shape(),
+                    tensor.shape()
+                )));
+            }
+            for (dst, b) in tensor.data_mut().iter_mut().zip(view.data().chunks_exact(4)) {
+                *dst = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+            }
+        }
+        Ok(model)
+    }
+}

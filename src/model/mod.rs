@@ -1,0 +1,24 @@
+//! The FCN-DOL click-segmentation model (Grard et al., 2018) on [`crate::nn`]: a compact
+//! residual encoder-decoder that takes a depth map and a click and returns the clicked
+//! object's mask and the image's contours; its training (contour and dual phases,
+//! checkpoints) and its inference ([`Segmenter`], no tape, no allocation after warm-up).
+
+mod checkpoint;
+mod config;
+pub mod encode;
+mod fcn_dol;
+mod net;
+pub mod samples;
+mod segment;
+pub mod synthetic;
+pub mod train;
+pub mod validate;
+
+pub use checkpoint::{load_checkpoint, save_checkpoint, AdamState};
+pub use config::{ClickEncoding, FcnDolConfig, DISK_RADIUS_FRACTION};
+pub use fcn_dol::FcnDol;
+pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
+pub use samples::{Augment, TrainScene};
+pub use segment::{depth_from_codes, segment, Segmenter, DEFAULT_THRESHOLD};
+pub use train::{EpochReport, Phase, TrainEvent, TrainOptions, TrainState, Trainer};
+pub use validate::{iou, Validation};

@@ -1,0 +1,146 @@
+//! Training samples: scenes at the working resolution, the paper's augmentation (4
+//! rotations × mirror), and the encoding of one click into an input and its targets.
+
+use super::encode::{centre_shift, encode_input, resize_nearest, translate};
+use super::{ClickEncoding, FcnDolConfig};
+use crate::data::contours_from_labels;
+use super::encode::is_valid_depth;
+use crate::data::seeds::{distance_transform, random_interior_pixel};
+use crate::{Error, Raster, Result};
+use rand::Rng;
+
+/// A scene resized to the working resolution: depth (invalid = non-finite or ≤ 0), labels
+/// (0 = no object) and the graspable instance ids.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainScene {
+    /// Depth, `width × height`.
+    pub depth: Raster<f32>,
+    /// Instance labels, same size.
+    pub labels: Raster<u16>,
+    /// The ids of the graspable instances (the only masks trained and scored).
+    pub graspable: Vec<u16>,
+}
+
+impl TrainScene {
+    /// Resizes `depth` and `labels` (same size) to the working size of `config`.
+    pub fn new(depth: &Raster<f32>, labels: &Raster<u16>, graspable: Vec<u16>, config: &FcnDolConfig) -> Result<Self> {
+        if depth.size() != labels.size() || depth.width == 0 || depth.height == 0 {
+            return Err(Error::shape(
+                "train scene",
+                format!("depth {:?} and labels {:?} must be the same non-empty size", depth.size(), labels.size()),
+            ));
+        }
+        let (w, h) = (config.width, config.height);
+        let (mut d, mut l) = (Vec::new(), Vec::new());
+        resize_nearest(depth, w, h, &mut d);
+        resize_nearest(labels, w, h, &mut l);
+        Ok(TrainScene { depth: Raster { width: w, height: h, data: d }, labels: Raster { width: w, height: h, data: l }, graspable })
+    }
+
+    /// From a scene folder as [`crate::data::read_scene`] returns it (SGM depth, the
+    /// graspable objects of `scene.json`).
+    pub fn from_scene(scene: &crate::data::Scene, config: &FcnDolConfig) -> Result<Self> {
+        let graspable = scene.meta.graspable().map(|o| o.id).collect();
+        Self::new(&scene.depth_m(), &scene.labels, graspable, config)
+    }
+
+    /// The mask (0/1) of instance `id`.
+    pub fn mask(&self, id: u16) -> Raster<u8> {
+        self.labels.map(|&l| u8::from(l == id))
+    }
+
+    /// The pixels of instance `id` with valid depth (where a click is accepted).
+    pub fn clickable(&self, id: u16) -> Raster<u8> {
+        let data = self.labels.data.iter().zip(&self.depth.data).map(|(&l, &d)| u8::from(l == id && is_valid_depth(d))).collect();
+        Raster { width: self.labels.width, height: self.labels.height, data }
+    }
+
+    /// For every graspable instance still visible at this size, its most interior pixel
+    /// (largest distance to the outside of its mask) among those with valid depth.
+    pub fn interior_clicks(&self) -> Vec<(u16, (usize, usize))> {
+        self.graspable
+            .iter()
+            .filter_map(|&id| {
+                let dt = distance_transform(&self.mask(id));
+                let clickable = self.clickable(id);
+                let best = (0..dt.data.len())
+                    .filter(|&i| clickable.data[i] != 0)
+                    .max_by(|&a, &b| dt.data[a].total_cmp(&dt.data[b]).then(b.cmp(&a)))?;
+                Some((id, (best % dt.width, best / dt.width)))
+            })
+            .collect()
+    }
+}
+
+/// One of the 8 augmentations: `rotation` quarter turns (counter-clockwise) after an
+/// optional horizontal mirror.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Augment {
+    /// Mirror left-right first.
+    pub mirror: bool,
+    /// Quarter turns, 0..4.
+    pub rotation: u8,
+}
+
+impl Augment {
+    /// A uniformly random augmentation.
+    pub fn random(rng: &mut impl Rng) -> Self {
+        Augment { mirror: rng.random::<bool>(), rotation: rng.random_range(0..4u8) }
+    }
+
+    /// The augmented raster (a quarter turn swaps width and height).
+    pub fn apply<T: Copy>(self, src: &Raster<T>) -> Raster<T> {
+        let (w, h) = src.size();
+        let mut out = src.clone();
+        if self.mirror {
+            for y in 0..h {
+                out.data[y * w..(y + 1) * w].reverse();
+            }
+        }
+        for _ in 0..self.rotation {
+            let (cw, chh) = out.size();
+            // Counter-clockwise: new (x, y) = old (W − 1 − y, x); new size H × W.
+            let data = (0..cw * chh).map(|i| out.data[(i % chh) * cw + (cw - 1 - i / chh)]).collect();
+            out = Raster { width: chh, height: cw, data };
+        }
+        out
+    }
+}
+
+/// The input `[C, H, W]` and targets `[2, H, W]` (contours, mask) of one click, appended to
+/// `inputs` and `targets`. For the translated encoding the mask target is click-centred.
+pub fn encode_sample(
+    scene: &TrainScene,
+    id: u16,
+    click: (usize, usize),
+    encoding: ClickEncoding,
+    inputs: &mut Vec<f32>,
+    targets: &mut Vec<f32>,
+) {
+    let (w, h) = scene.depth.size();
+    let hw = w * h;
+    let channels = match encoding {
+        ClickEncoding::Translated => 4,
+        ClickEncoding::Disk => 3,
+    };
+    let start = inputs.len();
+    inputs.resize(start + channels * hw, 0.0);
+    encode_input(&scene.depth.data, (w, h), click, encoding, &mut Vec::new(), &mut inputs[start..]);
+    let edges = contours_from_labels(&scene.labels);
+    targets.extend(edges.data.iter().map(|&e| f32::from(e)));
+    let mask: Vec<f32> = scene.labels.data.iter().map(|&l| f32::from(u8::from(l == id))).collect();
+    match encoding {
+        ClickEncoding::Translated => {
+            let start = targets.len();
+            targets.resize(start + hw, 0.0);
+            translate(&mask, w, h, centre_shift(click, w, h), 0.0, &mut targets[start..]);
+        }
+        ClickEncoding::Disk => targets.extend(mask),
+    }
+}
+
+/// A random training click on instance `id`: an interior pixel at least 2 px from its
+/// border when it has one, with valid depth (`None` if there is no such pixel at this size).
+pub fn random_click(scene: &TrainScene, id: u16, rng: &mut impl Rng) -> Option<(usize, usize)> {
+    random_interior_pixel(&scene.clickable(id), 2.0, rng)
+}

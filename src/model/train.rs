@@ -1,0 +1,318 @@
+//! Training: phase `contours` (the contour detector alone), phase `dual` (the dual
+//! objective `l(λe, E, Ê) + Σ_s l(λm, M_s, M̂_s)`, initialised from phase one) and, for the
+//! ablation, phase `mask` (the mask term alone).
+//!
+//! An epoch visits every graspable instance of every training scene
+//! [`TrainOptions::seeds_per_instance`] times, each with a fresh random interior click, in
+//! an order shuffled from `(seed, epoch)`; each batch gets one random augmentation (4
+//! rotations × mirror, so every sample of a batch has the same size) from
+//! `(seed, epoch, batch)`. So the same seed gives the same weights, and a run resumed from
+//! a checkpoint continues exactly where it stopped. Validation after every epoch: average
+//! IoU of one most-interior click per graspable instance (threshold 0.8) and contour F.
+
+use super::checkpoint::{load_checkpoint, save_checkpoint};
+use super::samples::{encode_sample, random_click, Augment, TrainScene};
+use super::validate::{validate, Validation};
+use super::FcnDol;
+use crate::nn::ops::weighted_logistic_channels;
+use crate::nn::optim::{clip_grad_norm, Adam, AdamConfig, Optimizer};
+use crate::nn::Tape;
+use crate::tensor::Tensor;
+use crate::{Error, Result};
+use rand::rngs::StdRng;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Which loss terms are trained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// Contour term only (λe on channel 0).
+    Contours,
+    /// Both terms: the dual objective.
+    Dual,
+    /// Mask term only (the λe = 0 ablation).
+    Mask,
+}
+
+impl std::str::FromStr for Phase {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "contours" => Ok(Phase::Contours),
+            "dual" => Ok(Phase::Dual),
+            "mask" => Ok(Phase::Mask),
+            other => Err(Error::invalid("phase", format!("`{other}` is not contours, dual or mask"))),
+        }
+    }
+}
+
+/// Options of a training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainOptions {
+    /// Loss terms.
+    pub phase: Phase,
+    /// Epochs in total (a resumed run continues up to this).
+    pub epochs: usize,
+    /// Adam learning rate.
+    pub lr: f32,
+    /// Samples per step.
+    pub batch: usize,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// λe (paper: 10).
+    pub lambda_contour: f32,
+    /// λm (paper: 1).
+    pub lambda_mask: f32,
+    /// Clicks per graspable instance per epoch (paper: 2).
+    pub seeds_per_instance: usize,
+    /// Checkpoint every this many steps (and at every epoch end); 0 = only at epoch ends.
+    pub checkpoint_every: usize,
+    /// Where checkpoints go (none if `None`).
+    pub checkpoint: Option<PathBuf>,
+}
+
+impl Default for TrainOptions {
+    fn default() -> Self {
+        TrainOptions {
+            phase: Phase::Dual,
+            epochs: 10,
+            lr: 1e-3,
+            batch: 4,
+            seed: 0,
+            lambda_contour: 10.0,
+            lambda_mask: 1.0,
+            seeds_per_instance: 2,
+            checkpoint_every: 50,
+            checkpoint: None,
+        }
+    }
+}
+
+/// Scores of one finished epoch.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochReport {
+    /// 1-based epoch.
+    pub epoch: usize,
+    /// Mean training loss per sample.
+    pub train_loss: f32,
+    /// Validation scores (`None` without validation scenes).
+    pub validation: Option<Validation>,
+    /// Wall-clock seconds of the epoch.
+    pub seconds: f64,
+}
+
+/// Where a run is, saved in checkpoints.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainState {
+    /// The run's options.
+    pub options: TrainOptions,
+    /// Epochs fully done.
+    pub epoch: usize,
+    /// Batches done in the current epoch.
+    pub batch: usize,
+    /// Optimizer steps done.
+    pub step: usize,
+    /// Loss summed over the current epoch so far, and its sample count.
+    pub epoch_loss: (f64, usize),
+    /// One report per finished epoch.
+    pub history: Vec<EpochReport>,
+    /// Adam's per-parameter step counts (filled when saving).
+    pub adam_steps: Vec<u64>,
+}
+
+/// Something to show while training.
+#[derive(Clone, Debug)]
+pub enum TrainEvent<'a> {
+    /// After each step.
+    Step {
+        /// 0-based epoch, epochs in total.
+        epoch: (usize, usize),
+        /// Batches done in this epoch, batches per epoch.
+        batch: (usize, usize),
+        /// Mean loss per sample of this step.
+        loss: f32,
+        /// Samples per second since the (re)start.
+        samples_per_s: f64,
+        /// Estimated seconds to the end of the run.
+        eta_s: f64,
+    },
+    /// After each epoch.
+    Epoch(&'a EpochReport),
+    /// A checkpoint was written.
+    Checkpoint(&'a std::path::Path),
+}
+
+/// A training run: the model, its optimizer and its state.
+#[derive(Debug)]
+pub struct Trainer {
+    /// The model being trained.
+    pub model: FcnDol,
+    opt: Adam,
+    /// The run's state.
+    pub state: TrainState,
+}
+
+fn mix(seed: u64, a: u64, b: u64) -> u64 {
+    // SplitMix64-style mixing of the indices into the seed.
+    let mut z = seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl Trainer {
+    /// A new run from `model` (fresh or loaded with `--init`).
+    pub fn new(model: FcnDol, options: TrainOptions) -> Result<Self> {
+        if options.batch == 0 || options.seeds_per_instance == 0 || !(options.lr > 0.0) {
+            return Err(Error::invalid("train options", format!("batch, seeds and lr must be positive: {options:?}")));
+        }
+        let opt = Adam::new(AdamConfig::adam(options.lr));
+        let state = TrainState { options, epoch: 0, batch: 0, step: 0, epoch_loss: (0.0, 0), history: Vec::new(), adam_steps: Vec::new() };
+        Ok(Trainer { model, opt, state })
+    }
+
+    /// Resumes the run saved at `path`; `epochs` (if given) replaces the total.
+    pub fn resume(path: &std::path::Path, epochs: Option<usize>) -> Result<Self> {
+        let (model, adam, mut state) = load_checkpoint(path)?;
+        let mut opt = Adam::new(AdamConfig::adam(state.options.lr));
+        opt.set_state(adam.first, adam.second, adam.steps);
+        if let Some(e) = epochs {
+            state.options.epochs = e;
+        }
+        state.options.checkpoint = Some(path.to_path_buf());
+        Ok(Trainer { model, opt, state })
+    }
+
+    /// The epoch's samples `(scene, instance)` in their shuffled order.
+    fn epoch_order(&self, scenes: &[TrainScene], epoch: usize) -> Vec<(usize, u16)> {
+        let o = &self.state.options;
+        let mut order: Vec<(usize, u16)> = scenes
+            .iter()
+            .enumerate()
+            .flat_map(|(i, s)| s.graspable.iter().flat_map(move |&id| std::iter::repeat_n((i, id), o.seeds_per_instance)))
+            .collect();
+        order.shuffle(&mut StdRng::seed_from_u64(mix(o.seed, epoch as u64, u64::MAX)));
+        order
+    }
+
+    /// One optimizer step on `items`; returns the mean loss per sample (`None` if no item
+    /// had a visible instance after augmentation).
+    fn step(&mut self, scenes: &[TrainScene], items: &[(usize, u16)], rng: &mut StdRng) -> Result<Option<f32>> {
+        let o = self.state.options.clone();
+        let config = self.model.config().clone();
+        let aug = Augment::random(rng);
+        let (mut inputs, mut targets, mut n, mut size) = (Vec::new(), Vec::new(), 0usize, (0, 0));
+        for &(si, id) in items {
+            let scene = &scenes[si];
+            let view = TrainScene {
+                depth: aug.apply(&scene.depth),
+                labels: aug.apply(&scene.labels),
+                graspable: scene.graspable.clone(),
+            };
+            let Some(click) = random_click(&view, id, rng) else { continue };
+            encode_sample(&view, id, click, config.click, &mut inputs, &mut targets);
+            size = view.depth.size();
+            n += 1;
+        }
+        if n == 0 {
+            return Ok(None);
+        }
+        let (w, h) = size;
+        let input = Tensor::from_vec(&[n, config.in_channels(), h, w], inputs)?;
+        let targets = Tensor::from_vec(&[n, 2, h, w], targets)?;
+        let (contour_on, mask_on) = match o.phase {
+            Phase::Contours => (1.0, 0.0),
+            Phase::Dual => (1.0, 1.0),
+            Phase::Mask => (0.0, 1.0),
+        };
+        let mut valid = vec![contour_on; 2 * n * w * h];
+        for s in 0..n {
+            valid[(2 * s + 1) * w * h..(2 * s + 2) * w * h].fill(mask_on);
+        }
+        let valid = Tensor::from_vec(&[n, 2, h, w], valid)?;
+        let (loss, mut grads) = {
+            let mut tape = Tape::new(&self.model.store);
+            let x = tape.input_ref(&input);
+            let logits = self.model.forward(&mut tape, x)?;
+            let lambdas = [o.lambda_contour, o.lambda_mask];
+            let loss = weighted_logistic_channels(&mut tape, logits, &targets, &lambdas, Some(&valid))?;
+            let value = tape.value(loss).data()[0];
+            (value, tape.backward(loss)?)
+        };
+        if !loss.is_finite() {
+            return Err(Error::invalid("training", format!("loss became {loss} at step {}", self.state.step)));
+        }
+        // The loss sums over pixels; clip against rare huge steps.
+        clip_grad_norm(&mut grads, 1e4)?;
+        self.opt.step(&mut self.model.store, &grads)?;
+        Ok(Some(loss))
+    }
+
+    fn checkpoint(&self, on_event: &mut dyn FnMut(TrainEvent<'_>)) -> Result<()> {
+        if let Some(path) = &self.state.options.checkpoint {
+            save_checkpoint(path, &self.model, &self.opt, &self.state)?;
+            on_event(TrainEvent::Checkpoint(path));
+        }
+        Ok(())
+    }
+
+    /// Trains up to `options.epochs` on `train`, validating on `val` after every epoch.
+    pub fn run(&mut self, train: &[TrainScene], val: &[TrainScene], on_event: &mut dyn FnMut(TrainEvent<'_>)) -> Result<()> {
+        if train.iter().all(|s| s.graspable.is_empty()) {
+            return Err(Error::invalid("training data", "no graspable instance in the training scenes"));
+        }
+        let started = Instant::now();
+        let (mut samples_done, batch) = (0usize, self.state.options.batch);
+        let epochs = self.state.options.epochs;
+        while self.state.epoch < epochs {
+            let epoch = self.state.epoch;
+            let order = self.epoch_order(train, epoch);
+            let batches = order.len().div_ceil(batch);
+            let epoch_start = Instant::now();
+            while self.state.batch < batches {
+                let b = self.state.batch;
+                let mut rng = StdRng::seed_from_u64(mix(self.state.options.seed, epoch as u64, b as u64));
+                let items = &order[b * batch..((b + 1) * batch).min(order.len())];
+                if let Some(loss) = self.step(train, items, &mut rng)? {
+                    self.state.epoch_loss.0 += loss as f64 * items.len() as f64;
+                    self.state.epoch_loss.1 += items.len();
+                    samples_done += items.len();
+                    let rate = samples_done as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                    let left = (epochs - epoch - 1) * order.len() + order.len() - (b + 1) * batch.min(order.len());
+                    on_event(TrainEvent::Step {
+                        epoch: (epoch, epochs),
+                        batch: (b + 1, batches),
+                        loss,
+                        samples_per_s: rate,
+                        eta_s: left as f64 / rate.max(1e-9),
+                    });
+                }
+                self.state.batch += 1;
+                self.state.step += 1;
+                let every = self.state.options.checkpoint_every;
+                if every > 0 && self.state.step % every == 0 && self.state.batch < batches {
+                    self.checkpoint(on_event)?;
+                }
+            }
+            let (sum, count) = self.state.epoch_loss;
+            let validation = if val.is_empty() { None } else { Some(validate(&self.model, val)?) };
+            let report = EpochReport {
+                epoch: epoch + 1,
+                train_loss: (sum / count.max(1) as f64) as f32,
+                validation,
+                seconds: epoch_start.elapsed().as_secs_f64(),
+            };
+            self.state.history.push(report);
+            self.state.epoch += 1;
+            self.state.batch = 0;
+            self.state.epoch_loss = (0.0, 0);
+            on_event(TrainEvent::Epoch(self.state.history.last().expect("just pushed")));
+            self.checkpoint(on_event)?;
+        }
+        Ok(())
+    }
+}
