@@ -12,7 +12,8 @@
 //! - [`geom`]: vectors, quaternions, transforms, meshes.
 //! - [`io`]: atomic writes, PNG files.
 //! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
-//! - [`stereo`]: cameras and the stereo rig, the BVH ray tracer, the IR renderer.
+//! - [`stereo`]: cameras and the stereo rig, the BVH ray tracer, the IR renderer,
+//!   semi-global matching, PFM disparity files.
 //!
 //! Every fallible function returns [`Result`] with the one [`Error`] type.
 
@@ -27,6 +28,7 @@ pub mod model;
 pub mod nn;
 pub mod parallel;
 pub mod raster;
+pub mod sim;
 pub mod stereo;
 pub mod tensor;
 

@@ -4,6 +4,7 @@
 //! problem), 2 on a usage error (clap's own message).
 
 mod info;
+mod stereo;
 mod train;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,8 @@ struct Cli {
 enum Command {
     /// Print the version, the enabled features and the thread count.
     Info,
+    /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
+    Stereo(stereo::StereoArgs),
     /// Train FCN-DOL on a dataset (phase contours, dual or mask).
     Train(train::TrainArgs),
 }
@@ -54,6 +57,7 @@ pub fn run() -> i32 {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),
+        Command::Stereo(args) => stereo::run(&args, &global),
         Command::Train(args) => train::run(&global, args),
     };
     match result {
