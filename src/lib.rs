@@ -14,6 +14,8 @@
 //! - [`raster`]: 2-D image buffers shared by stereo, data and evaluation.
 //! - [`stereo`]: cameras and the stereo rig, the BVH ray tracer, the IR renderer,
 //!   semi-global matching, PFM disparity files.
+//! - [`eval`]: the BSDS contour benchmark and the instance metrics.
+//! - [`model`]: FCN-DOL, the click segmentation network: training and inference.
 //!
 //! Every fallible function returns [`Result`] with the one [`Error`] type.
 
@@ -22,6 +24,7 @@
 
 pub mod data;
 pub mod error;
+pub mod eval;
 pub mod geom;
 pub mod io;
 pub mod model;
