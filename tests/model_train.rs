@@ -6,7 +6,15 @@ use pileseg::model::synthetic::box_piles;
 use pileseg::model::{iou, FcnDol, FcnDolConfig, Phase, Segmenter, TrainOptions, Trainer};
 
 fn options(epochs: usize, seed: u64) -> TrainOptions {
-    TrainOptions { phase: Phase::Dual, epochs, lr: 1e-2, batch: 4, seed, checkpoint_every: 0, ..TrainOptions::default() }
+    TrainOptions {
+        phase: Phase::Dual,
+        epochs,
+        lr: 1e-2,
+        batch: 4,
+        seed,
+        checkpoint_every: 0,
+        ..TrainOptions::default()
+    }
 }
 
 #[test]

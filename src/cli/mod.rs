@@ -3,7 +3,10 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
+mod demo;
+mod eval_model;
 mod info;
+mod segment;
 mod stereo;
 mod train;
 
@@ -31,6 +34,20 @@ enum Command {
     Stereo(stereo::StereoArgs),
     /// Train FCN-DOL on a dataset (phase contours, dual or mask).
     Train(train::TrainArgs),
+    /// Segment the object clicked at X,Y of a depth map.
+    Segment(segment::SegmentArgs),
+    /// Generate a scene, click its most graspable object, segment it with the shipped weights.
+    Demo(demo::DemoArgs),
+    /// Evaluate predictions or a model.
+    #[command(subcommand)]
+    Eval(EvalCommand),
+}
+
+/// `pileseg eval` subcommands.
+#[derive(Subcommand)]
+enum EvalCommand {
+    /// Run a model over a dataset: contour P/R/F, average best IoU, boundary precision, s/click.
+    Model(eval_model::EvalModelArgs),
 }
 
 /// Options every subcommand may read.
@@ -59,6 +76,9 @@ pub fn run() -> i32 {
         Command::Info => info::run(&global),
         Command::Stereo(args) => stereo::run(&args, &global),
         Command::Train(args) => train::run(&global, args),
+        Command::Segment(args) => segment::run(&global, args),
+        Command::Demo(args) => demo::run(&global, args),
+        Command::Eval(EvalCommand::Model(args)) => eval_model::run(&global, args),
     };
     match result {
         Ok(()) => 0,

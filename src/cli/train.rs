@@ -5,7 +5,9 @@ use super::Global;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use pileseg::model::synthetic::box_piles;
-use pileseg::model::{ClickEncoding, FcnDol, FcnDolConfig, Phase, TrainEvent, TrainOptions, TrainScene, Trainer};
+use pileseg::model::{
+    ClickEncoding, FcnDol, FcnDolConfig, Phase, TrainEvent, TrainOptions, TrainScene, Trainer,
+};
 use pileseg::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -81,7 +83,14 @@ fn model_config(args: &TrainArgs) -> Result<FcnDolConfig> {
     let [width, height] = args.size[..] else {
         return Err(Error::invalid("--size", format!("{:?} is not WxH", args.size)));
     };
-    let config = FcnDolConfig { widths: args.widths.clone(), blocks: args.blocks, click, width, height, ..FcnDolConfig::default() };
+    let config = FcnDolConfig {
+        widths: args.widths.clone(),
+        blocks: args.blocks,
+        click,
+        width,
+        height,
+        ..FcnDolConfig::default()
+    };
     config.validate()?;
     Ok(config)
 }
@@ -95,7 +104,10 @@ pub fn scene_dirs(root: &Path) -> Result<Vec<PathBuf>> {
         .collect();
     dirs.sort();
     if dirs.is_empty() {
-        return Err(Error::invalid("--data", format!("{} holds no scene folder (with scene.json)", root.display())));
+        return Err(Error::invalid(
+            "--data",
+            format!("{} holds no scene folder (with scene.json)", root.display()),
+        ));
     }
     Ok(dirs)
 }
@@ -144,7 +156,8 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
     };
     let config = trainer.model.config().clone();
     let scenes = load_scenes(&args, &config, global.quiet)?;
-    let n_val = ((scenes.len() as f64 * args.val_fraction).ceil() as usize).min(scenes.len().saturating_sub(1));
+    let n_val =
+        ((scenes.len() as f64 * args.val_fraction).ceil() as usize).min(scenes.len().saturating_sub(1));
     let (train, val) = scenes.split_at(scenes.len() - n_val);
     eprintln!(
         "training {} scenes, validating {}, {} parameters, {:?}, from epoch {} step {}",
@@ -160,7 +173,9 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
         ProgressStyle::with_template("epoch {prefix} [{bar:30}] {pos}/{len} {msg}").expect("valid template"),
     );
     let mut log = match &args.log {
-        Some(p) => Some(std::fs::OpenOptions::new().create(true).append(true).open(p).map_err(|e| Error::io(p, e))?),
+        Some(p) => {
+            Some(std::fs::OpenOptions::new().create(true).append(true).open(p).map_err(|e| Error::io(p, e))?)
+        }
         None => None,
     };
     let mut log_error = None;
@@ -169,7 +184,10 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
             bar.set_length(batch.1 as u64);
             bar.set_position(batch.0 as u64);
             bar.set_prefix(format!("{}/{}", epoch.0 + 1, epoch.1));
-            bar.set_message(format!("loss {loss:.1} · {samples_per_s:.1} samples/s · ETA {:.0} min", eta_s / 60.0));
+            bar.set_message(format!(
+                "loss {loss:.1} · {samples_per_s:.1} samples/s · ETA {:.0} min",
+                eta_s / 60.0
+            ));
         }
         TrainEvent::Epoch(report) => {
             let line = serde_json::to_string(report).expect("report serializes");

@@ -31,13 +31,17 @@ pub fn save_checkpoint(path: &Path, model: &FcnDol, opt: &Adam, state: &TrainSta
     }
     let mut views = Vec::with_capacity(named.len());
     for (name, shape, bytes) in &named {
-        let view = TensorView::new(Dtype::F32, shape.clone(), bytes).map_err(|e| Error::format(path, e.to_string()))?;
+        let view = TensorView::new(Dtype::F32, shape.clone(), bytes)
+            .map_err(|e| Error::format(path, e.to_string()))?;
         views.push((name.clone(), view));
     }
     let state_json = serde_json::to_string(&state).map_err(|e| Error::format(path, e.to_string()))?;
-    let metadata =
-        HashMap::from([(CONFIG_KEY.to_string(), model.config().to_json()), (STATE_KEY.to_string(), state_json)]);
-    let buffer = safetensors::serialize(views, Some(metadata)).map_err(|e| Error::format(path, e.to_string()))?;
+    let metadata = HashMap::from([
+        (CONFIG_KEY.to_string(), model.config().to_json()),
+        (STATE_KEY.to_string(), state_json),
+    ]);
+    let buffer =
+        safetensors::serialize(views, Some(metadata)).map_err(|e| Error::format(path, e.to_string()))?;
     crate::io::write_atomic(path, &buffer)
 }
 
@@ -50,19 +54,28 @@ fn floats(bytes: &[u8]) -> Vec<f32> {
 pub fn load_checkpoint(path: &Path) -> Result<(FcnDol, AdamState, TrainState)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let fmt = |msg: String| Error::format(path, msg);
-    let (_, header) = SafeTensors::read_metadata(&bytes).map_err(|e| fmt(format!("not a checkpoint: {e}")))?;
+    let (_, header) =
+        SafeTensors::read_metadata(&bytes).map_err(|e| fmt(format!("not a checkpoint: {e}")))?;
     let meta = header.metadata().clone().unwrap_or_default();
     let config = FcnDolConfig::from_json(meta.get(CONFIG_KEY).ok_or_else(|| fmt("no model config".into()))?)?;
-    let state: TrainState = serde_json::from_str(meta.get(STATE_KEY).ok_or_else(|| fmt("no training state: not a checkpoint".into()))?)
-        .map_err(|e| fmt(format!("bad training state: {e}")))?;
+    let state: TrainState = serde_json::from_str(
+        meta.get(STATE_KEY).ok_or_else(|| fmt("no training state: not a checkpoint".into()))?,
+    )
+    .map_err(|e| fmt(format!("bad training state: {e}")))?;
     let file = SafeTensors::deserialize(&bytes).map_err(|e| fmt(format!("not a checkpoint: {e}")))?;
     let mut model = FcnDol::new(&config, 0)?;
     let names: Vec<String> = model.store.iter().map(|(_, n, _)| n.to_string()).collect();
     let mut adam = AdamState { first: Vec::new(), second: Vec::new(), steps: state.adam_steps.clone() };
     for (name, tensor) in names.iter().zip(model.store.tensors_mut()) {
-        let view = file.tensor(&format!("param.{name}")).map_err(|_| fmt(format!("tensor `param.{name}` is missing")))?;
+        let view = file
+            .tensor(&format!("param.{name}"))
+            .map_err(|_| fmt(format!("tensor `param.{name}` is missing")))?;
         if view.shape() != tensor.shape() || view.dtype() != Dtype::F32 {
-            return Err(fmt(format!("tensor `param.{name}` is {:?}, expected {:?}", view.shape(), tensor.shape())));
+            return Err(fmt(format!(
+                "tensor `param.{name}` is {:?}, expected {:?}",
+                view.shape(),
+                tensor.shape()
+            )));
         }
         *tensor = Tensor::from_vec(tensor.shape(), floats(view.data()))?;
         let moment = |tag: &str| file.tensor(&format!("adam.{tag}.{name}")).ok().map(|v| floats(v.data()));

@@ -83,7 +83,10 @@ impl FcnDolConfig {
             return bad(format!("{} groups must divide every width {:?}", self.groups, self.widths));
         }
         if self.width == 0 || self.height == 0 || self.width % f != 0 || self.height % f != 0 {
-            return bad(format!("working size {}x{} must be a positive multiple of {f}", self.width, self.height));
+            return bad(format!(
+                "working size {}x{} must be a positive multiple of {f}",
+                self.width, self.height
+            ));
         }
         Ok(())
     }

@@ -64,13 +64,13 @@ impl FcnDol {
         let fmt = |msg: String| Error::format(origin, msg);
         let (_, header) =
             SafeTensors::read_metadata(bytes).map_err(|e| fmt(format!("not a safetensors file: {e}")))?;
-        let config_json = header
-            .metadata()
-            .as_ref()
-            .and_then(|m| m.get(CONFIG_KEY))
-            .ok_or_else(|| fmt(format!("no `{CONFIG_KEY}` in the metadata: not an FCN-DOL weights file")))?;
+        let config_json =
+            header.metadata().as_ref().and_then(|m| m.get(CONFIG_KEY)).ok_or_else(|| {
+                fmt(format!("no `{CONFIG_KEY}` in the metadata: not an FCN-DOL weights file"))
+            })?;
         let config = FcnDolConfig::from_json(config_json).map_err(|e| fmt(e.to_string()))?;
-        let file = SafeTensors::deserialize(bytes).map_err(|e| fmt(format!("not a safetensors file: {e}")))?;
+        let file =
+            SafeTensors::deserialize(bytes).map_err(|e| fmt(format!("not a safetensors file: {e}")))?;
         let mut model = FcnDol::new(&config, 0)?;
         let expected = model.store.len();
         if file.len() != expected {

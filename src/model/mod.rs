@@ -6,6 +6,7 @@
 mod checkpoint;
 mod config;
 pub mod encode;
+pub mod evaluate;
 mod fcn_dol;
 mod net;
 pub mod samples;
@@ -16,6 +17,7 @@ pub mod validate;
 
 pub use checkpoint::{load_checkpoint, save_checkpoint, AdamState};
 pub use config::{ClickEncoding, FcnDolConfig, DISK_RADIUS_FRACTION};
+pub use evaluate::{Evaluation, ModelReport, SeedProtocol};
 pub use fcn_dol::FcnDol;
 pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
 pub use samples::{Augment, TrainScene};

@@ -53,7 +53,15 @@ impl ConvNorm {
         }
     }
 
-    fn infer(&self, s: &ParamStore, x: &Tensor, out: &mut Tensor, tmp: &mut Tensor, ws: &mut Workspace, relu: bool) -> Result<()> {
+    fn infer(
+        &self,
+        s: &ParamStore,
+        x: &Tensor,
+        out: &mut Tensor,
+        tmp: &mut Tensor,
+        ws: &mut Workspace,
+        relu: bool,
+    ) -> Result<()> {
         self.conv.infer_into(s, x, tmp, ws, false)?;
         self.norm.infer_into(s, tmp, out)?;
         if relu {
@@ -79,7 +87,13 @@ impl ResBlock {
     }
 
     /// In place on `x`, with three scratch tensors.
-    fn infer(&self, s: &ParamStore, x: &mut Tensor, scratch: &mut [Tensor; 3], ws: &mut Workspace) -> Result<()> {
+    fn infer(
+        &self,
+        s: &ParamStore,
+        x: &mut Tensor,
+        scratch: &mut [Tensor; 3],
+        ws: &mut Workspace,
+    ) -> Result<()> {
         let [t0, t1, t2] = scratch;
         self.a.infer(s, x, t1, t0, ws, true)?;
         self.b.infer(s, t1, t2, t0, ws, false)?;
@@ -122,7 +136,13 @@ pub struct NetworkBuffers {
 impl Default for NetworkBuffers {
     fn default() -> Self {
         let e = || Tensor::zeros(&[0]);
-        NetworkBuffers { ws: Workspace::new(), skips: Vec::new(), scratch: [e(), e(), e()], dec: e(), out: e() }
+        NetworkBuffers {
+            ws: Workspace::new(),
+            skips: Vec::new(),
+            scratch: [e(), e(), e()],
+            dec: e(),
+            out: e(),
+        }
     }
 }
 
@@ -160,8 +180,14 @@ impl Network {
                 true,
                 &mut rng,
             )?;
-            let fuse =
-                ConvNorm::new(store, &format!("dec{l}.fuse"), (w[l], w[l]), Conv2dParams::same3x3(), g, &mut rng)?;
+            let fuse = ConvNorm::new(
+                store,
+                &format!("dec{l}.fuse"),
+                (w[l], w[l]),
+                Conv2dParams::same3x3(),
+                g,
+                &mut rng,
+            )?;
             ups.push(Up { up, fuse });
         }
         let head =
@@ -180,7 +206,10 @@ impl Network {
         let (f, c) = (self.config.size_multiple(), self.config.in_channels());
         match *shape {
             [n, ch, h, w] if n > 0 && ch == c && h > 0 && w > 0 && h % f == 0 && w % f == 0 => Ok(()),
-            _ => Err(Error::shape("fcn-dol", format!("input {shape:?}: need [N, {c}, H, W], H and W multiples of {f}"))),
+            _ => Err(Error::shape(
+                "fcn-dol",
+                format!("input {shape:?}: need [N, {c}, H, W], H and W multiples of {f}"),
+            )),
         }
     }
 
@@ -206,7 +235,12 @@ impl Network {
     }
 
     /// The forward with no tape into reused `buffers`: logits `[N, 2, H, W]`.
-    pub fn infer<'b>(&self, store: &ParamStore, x: &Tensor, buffers: &'b mut NetworkBuffers) -> Result<&'b Tensor> {
+    pub fn infer<'b>(
+        &self,
+        store: &ParamStore,
+        x: &Tensor,
+        buffers: &'b mut NetworkBuffers,
+    ) -> Result<&'b Tensor> {
         self.check_input(x.shape())?;
         let NetworkBuffers { ws, skips, scratch, dec, out } = buffers;
         let levels = self.levels.len();

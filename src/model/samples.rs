@@ -1,10 +1,10 @@
 //! Training samples: scenes at the working resolution, the paper's augmentation (4
 //! rotations × mirror), and the encoding of one click into an input and its targets.
 
+use super::encode::is_valid_depth;
 use super::encode::{centre_shift, encode_input, resize_nearest, translate};
 use super::{ClickEncoding, FcnDolConfig};
 use crate::data::contours_from_labels;
-use super::encode::is_valid_depth;
 use crate::data::seeds::{distance_transform, random_interior_pixel};
 use crate::{Error, Raster, Result};
 use rand::Rng;
@@ -23,18 +23,31 @@ pub struct TrainScene {
 
 impl TrainScene {
     /// Resizes `depth` and `labels` (same size) to the working size of `config`.
-    pub fn new(depth: &Raster<f32>, labels: &Raster<u16>, graspable: Vec<u16>, config: &FcnDolConfig) -> Result<Self> {
+    pub fn new(
+        depth: &Raster<f32>,
+        labels: &Raster<u16>,
+        graspable: Vec<u16>,
+        config: &FcnDolConfig,
+    ) -> Result<Self> {
         if depth.size() != labels.size() || depth.width == 0 || depth.height == 0 {
             return Err(Error::shape(
                 "train scene",
-                format!("depth {:?} and labels {:?} must be the same non-empty size", depth.size(), labels.size()),
+                format!(
+                    "depth {:?} and labels {:?} must be the same non-empty size",
+                    depth.size(),
+                    labels.size()
+                ),
             ));
         }
         let (w, h) = (config.width, config.height);
         let (mut d, mut l) = (Vec::new(), Vec::new());
         resize_nearest(depth, w, h, &mut d);
         resize_nearest(labels, w, h, &mut l);
-        Ok(TrainScene { depth: Raster { width: w, height: h, data: d }, labels: Raster { width: w, height: h, data: l }, graspable })
+        Ok(TrainScene {
+            depth: Raster { width: w, height: h, data: d },
+            labels: Raster { width: w, height: h, data: l },
+            graspable,
+        })
     }
 
     /// From a scene folder as [`crate::data::read_scene`] returns it (SGM depth, the
@@ -44,6 +57,12 @@ impl TrainScene {
         Self::new(&scene.depth_m(), &scene.labels, graspable, config)
     }
 
+    /// A scene folder at its own size (for evaluation and the demo).
+    pub fn at_input_size(scene: &crate::data::Scene) -> Self {
+        let graspable = scene.meta.graspable().map(|o| o.id).collect();
+        TrainScene { depth: scene.depth_m(), labels: scene.labels.clone(), graspable }
+    }
+
     /// The mask (0/1) of instance `id`.
     pub fn mask(&self, id: u16) -> Raster<u8> {
         self.labels.map(|&l| u8::from(l == id))
@@ -51,7 +70,13 @@ impl TrainScene {
 
     /// The pixels of instance `id` with valid depth (where a click is accepted).
     pub fn clickable(&self, id: u16) -> Raster<u8> {
-        let data = self.labels.data.iter().zip(&self.depth.data).map(|(&l, &d)| u8::from(l == id && is_valid_depth(d))).collect();
+        let data = self
+            .labels
+            .data
+            .iter()
+            .zip(&self.depth.data)
+            .map(|(&l, &d)| u8::from(l == id && is_valid_depth(d)))
+            .collect();
         Raster { width: self.labels.width, height: self.labels.height, data }
     }
 

@@ -7,7 +7,9 @@
 //! resampled bilinearly back to the input size. For the translated encoding the mask is
 //! first shifted back from the click-centred frame.
 
-use super::encode::{centre_shift, encode_input, is_valid_depth, resize_bilinear, resize_nearest, to_working, translate};
+use super::encode::{
+    centre_shift, encode_input, is_valid_depth, resize_bilinear, resize_nearest, to_working, translate,
+};
 use super::net::NetworkBuffers;
 use super::{ClickEncoding, FcnDol};
 use crate::nn::ops::sigmoid_f32;
@@ -115,7 +117,12 @@ impl Segmenter {
 
     /// [`Segmenter::run`], then the mask (1 where the probability ≥ the threshold) into
     /// `mask` (resized to the input if needed).
-    pub fn segment_into(&mut self, depth: &Raster<f32>, click: (usize, usize), mask: &mut Raster<u8>) -> Result<()> {
+    pub fn segment_into(
+        &mut self,
+        depth: &Raster<f32>,
+        click: (usize, usize),
+        mask: &mut Raster<u8>,
+    ) -> Result<()> {
         self.run(depth, click)?;
         if mask.size() != self.mask_prob.size() {
             *mask = Raster::filled(depth.width, depth.height, 0);

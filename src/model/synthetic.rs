@@ -3,15 +3,20 @@
 //! rectangle with a gently tilted top; later boxes occlude earlier ones where they are
 //! nearer. About 2 % of pixels are invalid, as SGM holes are.
 
-use super::TrainScene;
 use super::FcnDolConfig;
+use super::TrainScene;
 use crate::{Raster, Result};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 /// Depth (metres) and labels of a `width × height` pile of `boxes` boxes from `seed`;
 /// every box with at least 1 % of the pixels visible is graspable.
-pub fn box_pile(width: usize, height: usize, boxes: usize, seed: u64) -> (Raster<f32>, Raster<u16>, Vec<u16>) {
+pub fn box_pile(
+    width: usize,
+    height: usize,
+    boxes: usize,
+    seed: u64,
+) -> (Raster<f32>, Raster<u16>, Vec<u16>) {
     let mut rng = StdRng::seed_from_u64(seed);
     let floor = 1.0f32;
     let mut depth = Raster::filled(width, height, floor);

@@ -167,11 +167,22 @@ fn mix(seed: u64, a: u64, b: u64) -> u64 {
 impl Trainer {
     /// A new run from `model` (fresh or loaded with `--init`).
     pub fn new(model: FcnDol, options: TrainOptions) -> Result<Self> {
-        if options.batch == 0 || options.seeds_per_instance == 0 || !(options.lr > 0.0) {
-            return Err(Error::invalid("train options", format!("batch, seeds and lr must be positive: {options:?}")));
+        if options.batch == 0 || options.seeds_per_instance == 0 || options.lr.is_nan() || options.lr <= 0.0 {
+            return Err(Error::invalid(
+                "train options",
+                format!("batch, seeds and lr must be positive: {options:?}"),
+            ));
         }
         let opt = Adam::new(AdamConfig::adam(options.lr));
-        let state = TrainState { options, epoch: 0, batch: 0, step: 0, epoch_loss: (0.0, 0), history: Vec::new(), adam_steps: Vec::new() };
+        let state = TrainState {
+            options,
+            epoch: 0,
+            batch: 0,
+            step: 0,
+            epoch_loss: (0.0, 0),
+            history: Vec::new(),
+            adam_steps: Vec::new(),
+        };
         Ok(Trainer { model, opt, state })
     }
 
@@ -193,7 +204,9 @@ impl Trainer {
         let mut order: Vec<(usize, u16)> = scenes
             .iter()
             .enumerate()
-            .flat_map(|(i, s)| s.graspable.iter().flat_map(move |&id| std::iter::repeat_n((i, id), o.seeds_per_instance)))
+            .flat_map(|(i, s)| {
+                s.graspable.iter().flat_map(move |&id| std::iter::repeat_n((i, id), o.seeds_per_instance))
+            })
             .collect();
         order.shuffle(&mut StdRng::seed_from_u64(mix(o.seed, epoch as u64, u64::MAX)));
         order
@@ -201,7 +214,12 @@ impl Trainer {
 
     /// One optimizer step on `items`; returns the mean loss per sample (`None` if no item
     /// had a visible instance after augmentation).
-    fn step(&mut self, scenes: &[TrainScene], items: &[(usize, u16)], rng: &mut StdRng) -> Result<Option<f32>> {
+    fn step(
+        &mut self,
+        scenes: &[TrainScene],
+        items: &[(usize, u16)],
+        rng: &mut StdRng,
+    ) -> Result<Option<f32>> {
         let o = self.state.options.clone();
         let config = self.model.config().clone();
         let aug = Augment::random(rng);
@@ -244,7 +262,10 @@ impl Trainer {
             (value, tape.backward(loss)?)
         };
         if !loss.is_finite() {
-            return Err(Error::invalid("training", format!("loss became {loss} at step {}", self.state.step)));
+            return Err(Error::invalid(
+                "training",
+                format!("loss became {loss} at step {}", self.state.step),
+            ));
         }
         // The loss sums over pixels; clip against rare huge steps.
         clip_grad_norm(&mut grads, 1e4)?;
@@ -261,7 +282,12 @@ impl Trainer {
     }
 
     /// Trains up to `options.epochs` on `train`, validating on `val` after every epoch.
-    pub fn run(&mut self, train: &[TrainScene], val: &[TrainScene], on_event: &mut dyn FnMut(TrainEvent<'_>)) -> Result<()> {
+    pub fn run(
+        &mut self,
+        train: &[TrainScene],
+        val: &[TrainScene],
+        on_event: &mut dyn FnMut(TrainEvent<'_>),
+    ) -> Result<()> {
         if train.iter().all(|s| s.graspable.is_empty()) {
             return Err(Error::invalid("training data", "no graspable instance in the training scenes"));
         }
@@ -282,7 +308,8 @@ impl Trainer {
                     self.state.epoch_loss.1 += items.len();
                     samples_done += items.len();
                     let rate = samples_done as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                    let left = (epochs - epoch - 1) * order.len() + order.len() - (b + 1) * batch.min(order.len());
+                    let left =
+                        (epochs - epoch - 1) * order.len() + order.len() - (b + 1) * batch.min(order.len());
                     on_event(TrainEvent::Step {
                         epoch: (epoch, epochs),
                         batch: (b + 1, batches),

@@ -37,7 +37,8 @@ pub fn iou(a: &Raster<u8>, b: &Raster<u8>) -> f64 {
 
 fn near(map: &Raster<u8>, x: usize, y: usize) -> bool {
     let (w, h) = map.size();
-    (y.saturating_sub(1)..(y + 2).min(h)).any(|yy| (x.saturating_sub(1)..(x + 2).min(w)).any(|xx| *map.get(xx, yy) != 0))
+    (y.saturating_sub(1)..(y + 2).min(h))
+        .any(|yy| (x.saturating_sub(1)..(x + 2).min(w)).any(|xx| *map.get(xx, yy) != 0))
 }
 
 /// `[matched predicted, predicted, matched ground truth, ground truth]` contour pixels.

@@ -90,15 +90,23 @@ impl Optimizer for Adam {
     }
 }
 
+/// Adam's state per parameter: first moments, second moments, step counts.
+pub type AdamStateRef<'a> = (&'a [Option<Vec<f32>>], &'a [Option<Vec<f32>>], &'a [u64]);
+
 impl Adam {
     /// The state for a checkpoint: per parameter (store order) the first and second
     /// moments (`None` before its first step) and its step count.
-    pub fn state(&self) -> (&[Option<Vec<f32>>], &[Option<Vec<f32>>], &[u64]) {
+    pub fn state(&self) -> AdamStateRef<'_> {
         (&self.first, &self.second, &self.steps)
     }
 
     /// Restores a state taken by [`Adam::state`] (resuming a run).
-    pub fn set_state(&mut self, first: Vec<Option<Vec<f32>>>, second: Vec<Option<Vec<f32>>>, steps: Vec<u64>) {
+    pub fn set_state(
+        &mut self,
+        first: Vec<Option<Vec<f32>>>,
+        second: Vec<Option<Vec<f32>>>,
+        steps: Vec<u64>,
+    ) {
         self.first = first;
         self.second = second;
         self.steps = steps;

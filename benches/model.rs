@@ -1,0 +1,25 @@
+//! Click latency of the shipped architecture: `model/segment_320x240` and
+//! `model/segment_640x480` (one click on a depth map of that size, buffers warm).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pileseg::model::synthetic::box_pile;
+use pileseg::model::{FcnDol, FcnDolConfig, Segmenter};
+
+fn bench_segment(c: &mut Criterion) {
+    let mut group = c.benchmark_group("model");
+    let model = FcnDol::new(&FcnDolConfig::default(), 1).expect("default config builds");
+    for (w, h) in [(320, 240), (640, 480)] {
+        let (depth, _, _) = box_pile(w, h, 12, 7);
+        let mut seg = Segmenter::new(model.clone());
+        let x = (w / 2..w).find(|&x| *depth.get(x, h / 2) > 0.0).expect("a valid pixel");
+        let click = (x, h / 2);
+        seg.segment(&depth, click).expect("valid click");
+        group.bench_function(format!("segment_{w}x{h}"), |b| {
+            b.iter(|| seg.run(&depth, click).expect("valid click"));
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_segment);
+criterion_main!(benches);

@@ -1,0 +1,104 @@
+//! `pileseg demo`: generates one scene with a fixed seed, clicks the most graspable object
+//! (the graspable instance whose most interior pixel is deepest inside it), segments it
+//! with the shipped weights (embedded in the binary), writes PNGs and prints the IoU
+//! against the exact mask and the click latency.
+
+use super::Global;
+use clap::Args;
+use pileseg::data::{GeneratorConfig, SceneGenerator, SceneKind};
+use pileseg::model::{iou, FcnDol, Segmenter, TrainScene};
+use pileseg::{Raster, Result};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// The shipped weights (see `docs/training.md`).
+pub const SHIPPED_WEIGHTS: &[u8] = include_bytes!("../../assets/fcn_dol.safetensors");
+
+/// The demo scene's seed (never used by the training sets, whose seeds are mixed from 1).
+pub const DEMO_SEED: u64 = 2018;
+
+/// Arguments of `pileseg demo`.
+#[derive(Args)]
+pub struct DemoArgs {
+    /// Where the PNGs go.
+    #[arg(long, default_value = "demo")]
+    out: PathBuf,
+}
+
+/// A blue → cyan → green → yellow → red ramp of `t` in [0, 1].
+fn ramp(t: f32) -> [u8; 3] {
+    let stops = [
+        [48.0, 18.0, 59.0],
+        [40.0, 150.0, 230.0],
+        [60.0, 200.0, 90.0],
+        [240.0, 220.0, 40.0],
+        [200.0, 30.0, 20.0],
+    ];
+    let x = t.clamp(0.0, 1.0) * (stops.len() - 1) as f32;
+    let (i, f) = ((x as usize).min(stops.len() - 2), x - (x as usize).min(stops.len() - 2) as f32);
+    let c = |k: usize| (stops[i][k] * (1.0 - f) + stops[i + 1][k] * f) as u8;
+    [c(0), c(1), c(2)]
+}
+
+/// Depth colourised (near = red, far = blue, invalid = black).
+pub fn colourize_depth(depth: &Raster<f32>) -> Raster<[u8; 3]> {
+    let valid = depth.data.iter().copied().filter(|d| d.is_finite() && *d > 0.0);
+    let (lo, hi) = valid.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| (a.min(d), b.max(d)));
+    let span = (hi - lo).max(f32::MIN_POSITIVE);
+    depth.map(|&d| if d.is_finite() && d > 0.0 { ramp((hi - d) / span) } else { [0, 0, 0] })
+}
+
+/// Runs `pileseg demo`.
+pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
+    let total = Instant::now();
+    let config = GeneratorConfig {
+        width: 320,
+        height: 240,
+        kind: SceneKind::Multi,
+        objects: [15, 15],
+        ..GeneratorConfig::default()
+    };
+    let (scene, _) = SceneGenerator::new(&config)?.generate(DEMO_SEED)?;
+    let generated_s = total.elapsed().as_secs_f64();
+    let view = TrainScene::at_input_size(&scene);
+    let dt_depth = |id: u16| {
+        let dt = pileseg::data::seeds::distance_transform(&view.mask(id));
+        dt.data.iter().copied().fold(0.0f32, f32::max)
+    };
+    let clicks = view.interior_clicks();
+    let &(id, click) = clicks
+        .iter()
+        .max_by(|a, b| dt_depth(a.0).total_cmp(&dt_depth(b.0)))
+        .ok_or_else(|| pileseg::Error::invalid("demo scene", "no graspable object"))?;
+    let mut seg = Segmenter::new(FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?);
+    seg.segment(&view.depth, click)?; // warm-up: buffers are sized on the first click
+    let start = Instant::now();
+    let mask = seg.segment(&view.depth, click)?;
+    let latency_ms = start.elapsed().as_secs_f64() * 1e3;
+    let score = iou(&mask, &view.mask(id));
+    std::fs::create_dir_all(&args.out).map_err(|e| pileseg::Error::io(&args.out, e))?;
+    let out = |name: &str| args.out.join(name);
+    pileseg::io::write_gray8(out("ir.png"), &scene.left)?;
+    pileseg::io::write_rgb8(out("depth.png"), &colourize_depth(&view.depth))?;
+    pileseg::io::write_gray8(
+        out("contours.png"),
+        &seg.contour_probability().map(|&p| (p * 255.0).round() as u8),
+    )?;
+    pileseg::io::write_rgb8(out("overlay.png"), &super::segment::overlay(&view.depth, &mask, Some(click)))?;
+    pileseg::io::write_gray8(out("mask.png"), &mask.map(|&m| m * 255))?;
+    let name = scene.meta.objects.iter().find(|o| o.id == id).map_or("?", |o| o.name.as_str());
+    println!(
+        "scene seed {DEMO_SEED}: {} objects, {} graspable, generated in {generated_s:.1} s",
+        scene.meta.objects.len(),
+        view.graspable.len()
+    );
+    println!("clicked object {id} ({name}) at ({}, {})", click.0, click.1);
+    println!("IoU vs exact mask: {score:.3}");
+    println!("click latency: {latency_ms:.1} ms ({}x{} input)", view.depth.width, view.depth.height);
+    println!(
+        "wrote {}/{{ir,depth,contours,overlay,mask}}.png in {:.1} s total",
+        args.out.display(),
+        total.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

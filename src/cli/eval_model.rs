@@ -1,0 +1,47 @@
+//! `pileseg eval model`: runs a model over a dataset and writes the JSON of DESIGN.md.
+
+use super::Global;
+use clap::Args;
+use indicatif::ProgressBar;
+use pileseg::model::{Evaluation, FcnDol, SeedProtocol, Segmenter, TrainScene};
+use pileseg::Result;
+use std::path::PathBuf;
+
+/// Arguments of `pileseg eval model`.
+#[derive(Args)]
+pub struct EvalModelArgs {
+    /// Weights to score.
+    #[arg(long)]
+    model: PathBuf,
+    /// Dataset root (scene folders).
+    #[arg(long)]
+    data: PathBuf,
+    /// centroid (one click per graspable instance) or grid:STEP.
+    #[arg(long, default_value = "centroid")]
+    seeds: SeedProtocol,
+    /// Score at most this many scenes.
+    #[arg(long)]
+    max_scenes: Option<usize>,
+    /// The report.
+    #[arg(long)]
+    json: PathBuf,
+}
+
+/// Runs `pileseg eval model`.
+pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
+    let mut dirs = super::train::scene_dirs(&args.data)?;
+    dirs.truncate(args.max_scenes.unwrap_or(usize::MAX));
+    let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
+    let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
+    let mut evaluation = Evaluation::default();
+    for dir in &dirs {
+        let scene = TrainScene::at_input_size(&pileseg::data::read_scene(dir)?);
+        evaluation.add_scene(&mut seg, &scene, args.seeds)?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let report = evaluation.finish()?;
+    pileseg::eval::write_json(&args.json, &report)?;
+    println!("{}", serde_json::to_string(&report).expect("report serializes"));
+    Ok(())
+}

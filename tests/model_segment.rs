@@ -1,0 +1,106 @@
+//! Inference: deterministic, no allocation growth after warm-up (same buffers), weights
+//! round-trip through safetensors with the config in the metadata, clear errors on bad input.
+
+use pileseg::model::synthetic::box_pile;
+use pileseg::model::{ClickEncoding, FcnDol, FcnDolConfig, Segmenter};
+use pileseg::nn::read_weights;
+use pileseg::{Error, Raster};
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("pileseg_model_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn inference_is_deterministic_and_returns_masks_at_the_input_size() {
+    let model = FcnDol::new(&FcnDolConfig::tiny(), 3).unwrap();
+    let (depth, _, _) = box_pile(100, 70, 5, 11);
+    let click = (50, 35);
+    let mut seg = Segmenter::new(model.clone());
+    seg.threshold = 0.5;
+    let a = seg.segment(&depth, click).unwrap();
+    let pa = seg.mask_probability().clone();
+    let b = seg.segment(&depth, click).unwrap();
+    let mut other = Segmenter::new(model);
+    other.threshold = 0.5;
+    let c = other.segment(&depth, click).unwrap();
+    assert_eq!((a.width, a.height), (100, 70));
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+    assert_eq!(&pa, seg.mask_probability());
+    assert_eq!(other.contour_probability().size(), (100, 70));
+    assert!(pa.data.iter().all(|p| (0.0..=1.0).contains(p)));
+}
+
+#[test]
+fn weights_round_trip_with_config_in_metadata() {
+    let config = FcnDolConfig { click: ClickEncoding::Disk, ..FcnDolConfig::tiny() };
+    let model = FcnDol::new(&config, 9).unwrap();
+    let path = temp("rt").join("m.safetensors");
+    model.save(&path).unwrap();
+    let loaded = FcnDol::load(&path).unwrap();
+    assert_eq!(loaded.config(), &config);
+    let flat = |m: &FcnDol| m.store.iter().map(|(_, n, t)| (n.to_string(), t.clone())).collect::<Vec<_>>();
+    assert_eq!(flat(&loaded), flat(&model));
+    let file = read_weights(&path).unwrap();
+    assert_eq!(FcnDolConfig::from_json(&file.metadata["config"]).unwrap(), config);
+    let (depth, _, _) = box_pile(64, 48, 4, 2);
+    assert_eq!(
+        Segmenter::new(model).segment(&depth, (30, 20)).unwrap(),
+        Segmenter::new(loaded).segment(&depth, (30, 20)).unwrap()
+    );
+    // A truncated file is an error naming the file.
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = temp("rt").join("cut.safetensors");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let err = FcnDol::load(&cut).unwrap_err().to_string();
+    assert!(err.contains("cut.safetensors"), "{err}");
+}
+
+#[test]
+fn bad_clicks_and_inputs_are_clear_errors() {
+    let mut seg = Segmenter::new(FcnDol::new(&FcnDolConfig::tiny(), 1).unwrap());
+    let mut depth = Raster::filled(40, 30, 1.0f32);
+    let outside = seg.segment(&depth, (40, 3)).unwrap_err();
+    assert!(matches!(&outside, Error::InvalidInput { what, .. } if what == "click"), "{outside}");
+    assert!(outside.to_string().contains("outside the 40x30"), "{outside}");
+    *depth.get_mut(5, 5) = 0.0;
+    *depth.get_mut(6, 5) = f32::NAN;
+    for click in [(5, 5), (6, 5)] {
+        let err = seg.segment(&depth, click).unwrap_err().to_string();
+        assert!(err.contains("invalid depth"), "{err}");
+    }
+    assert!(FcnDolConfig::from_json("{\"widths\": []}").is_err());
+    let bad = FcnDolConfig { width: 30, ..FcnDolConfig::tiny() };
+    assert!(FcnDol::new(&bad, 0).unwrap_err().to_string().contains("multiple of 4"));
+    let not_weights = temp("bad").join("x.safetensors");
+    std::fs::write(&not_weights, b"hello").unwrap();
+    assert!(FcnDol::load(&not_weights).unwrap_err().to_string().contains("x.safetensors"));
+}
+
+#[test]
+fn taped_and_tape_free_forwards_agree() {
+    use pileseg::model::NetworkBuffers;
+    use pileseg::nn::Tape;
+    use pileseg::tensor::Tensor;
+    for blocks in [1, 2] {
+        let config = FcnDolConfig { blocks, ..FcnDolConfig::tiny() };
+        let model = FcnDol::new(&config, 4).unwrap();
+        let n = 2 * 4 * 16 * 24;
+        let data: Vec<f32> = (0..n).map(|i| ((i * 7919) % 101) as f32 / 50.0 - 1.0).collect();
+        let x = Tensor::from_vec(&[2, 4, 16, 24], data).unwrap();
+        let taped = {
+            let mut tape = Tape::new(&model.store);
+            let v = tape.input_ref(&x);
+            let y = model.forward(&mut tape, v).unwrap();
+            tape.value(y).clone()
+        };
+        let mut buffers = NetworkBuffers::default();
+        let free = model.infer(&x, &mut buffers).unwrap();
+        assert_eq!(taped.shape(), &[2, 2, 16, 24]);
+        for (a, b) in taped.data().iter().zip(free.data()) {
+            assert!((a - b).abs() <= 1e-4 * (1.0 + a.abs()), "{a} vs {b}");
+        }
+    }
+}
