@@ -33,6 +33,12 @@ pub struct TrainArgs {
     /// Adam learning rate.
     #[arg(long, default_value_t = 1e-3)]
     lr: f32,
+    /// λe, the weight of contour pixels in the contour term (paper: 10).
+    #[arg(long, default_value_t = 10.0)]
+    lambda_contour: f32,
+    /// λm, the weight of mask pixels in the mask term (paper: 1).
+    #[arg(long, default_value_t = 1.0)]
+    lambda_mask: f32,
     /// Samples per step.
     #[arg(long, default_value_t = 4)]
     batch: usize,
@@ -148,6 +154,8 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
             lr: args.lr,
             batch: args.batch,
             seed: args.seed,
+            lambda_contour: args.lambda_contour,
+            lambda_mask: args.lambda_mask,
             checkpoint_every: args.checkpoint_every,
             checkpoint: Some(checkpoint.clone()),
             ..TrainOptions::default()
