@@ -169,3 +169,24 @@ pub fn encode_sample(
 pub fn random_click(scene: &TrainScene, id: u16, rng: &mut impl Rng) -> Option<(usize, usize)> {
     random_interior_pixel(&scene.clickable(id), 2.0, rng)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn augmentations_are_the_8_symmetries() {
+        // 3 wide, 2 high: 0 1 2 / 3 4 5.
+        let r = Raster::from_vec(3, 2, (0..6).collect::<Vec<u8>>()).unwrap();
+        let quarter = Augment { mirror: false, rotation: 1 }.apply(&r);
+        // Counter-clockwise: the right column becomes the top row.
+        assert_eq!((quarter.width, quarter.height), (2, 3));
+        assert_eq!(quarter.data, vec![2, 5, 1, 4, 0, 3]);
+        assert_eq!(Augment { mirror: false, rotation: 2 }.apply(&r).data, vec![5, 4, 3, 2, 1, 0]);
+        assert_eq!(Augment { mirror: true, rotation: 0 }.apply(&r).data, vec![2, 1, 0, 5, 4, 3]);
+        let all: std::collections::HashSet<Vec<u8>> = (0..8)
+            .map(|k| Augment { mirror: k >= 4, rotation: (k % 4) as u8 }.apply(&r).data)
+            .collect();
+        assert_eq!(all.len(), 8);
+    }
+}
