@@ -4,6 +4,7 @@
 //! problem), 2 on a usage error (clap's own message).
 
 mod demo;
+mod eval;
 mod eval_model;
 mod info;
 mod segment;
@@ -38,22 +39,13 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Generate a scene, click its most graspable object, segment it with the shipped weights.
     Demo(demo::DemoArgs),
-    /// Evaluate predictions or a model.
-    #[command(subcommand)]
-    Eval(EvalCommand),
-}
-
-/// `pileseg eval` subcommands.
-#[derive(Subcommand)]
-enum EvalCommand {
-    /// Run a model over a dataset: contour P/R/F, average best IoU, boundary precision, s/click.
-    Model(eval_model::EvalModelArgs),
+    /// Score contour maps or instance proposals against ground truth.
+    Eval(eval::EvalArgs),
 }
 
 /// Options every subcommand may read.
 pub struct Global {
     /// Whether progress bars are off.
-    #[allow(dead_code, reason = "read by the subcommands that draw progress bars")]
     pub quiet: bool,
 }
 
@@ -78,7 +70,7 @@ pub fn run() -> i32 {
         Command::Train(args) => train::run(&global, args),
         Command::Segment(args) => segment::run(&global, args),
         Command::Demo(args) => demo::run(&global, args),
-        Command::Eval(EvalCommand::Model(args)) => eval_model::run(&global, args),
+        Command::Eval(args) => eval::run(args, &global),
     };
     match result {
         Ok(()) => 0,

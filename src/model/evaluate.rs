@@ -10,8 +10,8 @@
 
 use super::{Segmenter, TrainScene};
 use crate::eval::{
-    contour_counts, contours_from_labels, score_instances, summarize_contours, summarize_instances, thin,
-    ContourOptions, ImageInstances, InstanceSummary, Ods, Prf,
+    contour_counts, gt_contours, score_instances, summarize_contours, summarize_instances, ContourOptions,
+    ImageInstances, InstanceSummary, Ods, Prf,
 };
 use crate::model::encode::is_valid_depth;
 use crate::{Error, Result};
@@ -94,7 +94,7 @@ impl Evaluation {
             self.clicks += 1;
             proposals.push(mask.map(|&m| m != 0));
             if k == 0 {
-                let gt = thin(&contours_from_labels(&scene.labels));
+                let gt = gt_contours(&scene.labels);
                 self.contours.push(contour_counts(
                     seg.contour_probability(),
                     &[gt],

@@ -184,9 +184,8 @@ mod tests {
         assert_eq!(quarter.data, vec![2, 5, 1, 4, 0, 3]);
         assert_eq!(Augment { mirror: false, rotation: 2 }.apply(&r).data, vec![5, 4, 3, 2, 1, 0]);
         assert_eq!(Augment { mirror: true, rotation: 0 }.apply(&r).data, vec![2, 1, 0, 5, 4, 3]);
-        let all: std::collections::HashSet<Vec<u8>> = (0..8)
-            .map(|k| Augment { mirror: k >= 4, rotation: (k % 4) as u8 }.apply(&r).data)
-            .collect();
+        let all: std::collections::HashSet<Vec<u8>> =
+            (0..8).map(|k| Augment { mirror: k >= 4, rotation: (k % 4) as u8 }.apply(&r).data).collect();
         assert_eq!(all.len(), 8);
     }
 }

@@ -5,7 +5,7 @@
 
 use super::samples::TrainScene;
 use super::{FcnDol, Segmenter};
-use crate::eval::{contour_counts, contours_from_labels, summarize_contours, thin, ContourOptions};
+use crate::eval::{contour_counts, gt_contours, summarize_contours, ContourOptions};
 use crate::{Raster, Result};
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +40,7 @@ pub fn validate(model: &FcnDol, scenes: &[TrainScene]) -> Result<Validation> {
     let (mut iou_sum, mut clicks, mut counts) = (0.0, 0usize, Vec::new());
     let options = ContourOptions { thresholds: 25, ..ContourOptions::default() };
     for scene in scenes {
-        let gt_edges = thin(&contours_from_labels(&scene.labels));
+        let gt_edges = gt_contours(&scene.labels);
         let mut scored_contours = false;
         for (id, click) in scene.interior_clicks() {
             let mask = seg.segment(&scene.depth, click)?;
