@@ -6,6 +6,7 @@
 mod demo;
 mod eval;
 mod eval_model;
+mod generate;
 mod info;
 mod segment;
 mod stereo;
@@ -31,6 +32,8 @@ struct Cli {
 enum Command {
     /// Print the version, the enabled features and the thread count.
     Info,
+    /// Generate a synthetic dataset of piles: scene folders and dataset.json.
+    Generate(generate::GenerateArgs),
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
     /// Train FCN-DOL on a dataset (phase contours, dual or mask).
@@ -66,6 +69,7 @@ pub fn run() -> i32 {
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),
+        Command::Generate(args) => generate::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
         Command::Train(args) => train::run(&global, args),
         Command::Segment(args) => segment::run(&global, args),

@@ -73,8 +73,8 @@ impl Default for GeneratorConfig {
             density_kg_m3: 500.0,
             friction: 0.5,
             restitution: 0.1,
-            release_interval_s: 0.15,
-            settle_limit_s: 6.0,
+            release_interval_s: 0.1,
+            settle_limit_s: 3.0,
             render: RenderSettings::default(),
             projector: rig.projector,
             sgm_paths: 8,
@@ -83,6 +83,15 @@ impl Default for GeneratorConfig {
 }
 
 impl GeneratorConfig {
+    /// The defaults at another image size, with the projector's pattern resolution scaled
+    /// to keep the same dots per image pixel (twice the image size in each direction).
+    pub fn with_size(width: usize, height: usize) -> GeneratorConfig {
+        let mut config = GeneratorConfig { width, height, ..GeneratorConfig::default() };
+        config.projector.pattern_width = 2 * width;
+        config.projector.pattern_height = 2 * height;
+        config
+    }
+
     /// Errors naming the first setting out of its domain.
     pub fn validate(&self) -> Result<()> {
         if self.width < 16 || self.height < 16 || self.width > 8192 || self.height > 8192 {

@@ -20,6 +20,34 @@ pub(crate) fn render_pixels<T, S>(
 where
     T: Send + Clone + Default,
 {
+    render_blocks(width, height, band_state, |x0, y0, state| {
+        std::array::from_fn(|i| {
+            let (x, y) = (x0 + i % BLOCK, y0 + i / BLOCK);
+            if x < width && y < height {
+                pixel(x, y, state)
+            } else {
+                T::default()
+            }
+        })
+    })
+}
+
+/// Side of the square pixel block traced as one ray packet.
+pub const BLOCK: usize = 4;
+const _: () = assert!(BLOCK * BLOCK == crate::stereo::bvh::LANES);
+
+/// As [`render_pixels`], one `BLOCK × BLOCK` block at a time: `block(x0, y0, state)`
+/// returns the values of pixels `(x0 + i % BLOCK, y0 + i / BLOCK)` for lanes `i`; lanes
+/// outside the image are ignored.
+pub(crate) fn render_blocks<T, S>(
+    width: usize,
+    height: usize,
+    band_state: impl Fn(usize) -> S + Sync,
+    block: impl Fn(usize, usize, &mut S) -> [T; BLOCK * BLOCK] + Sync,
+) -> Raster<T>
+where
+    T: Send + Clone + Default,
+{
     let mut out = Raster::filled(width, height, T::default());
     if width == 0 {
         return out;
@@ -29,9 +57,15 @@ where
         let y0 = band * TILE;
         let band_rows = rows.len() / width;
         for tx in (0..width).step_by(TILE) {
-            for dy in 0..band_rows {
-                for x in tx..(tx + TILE).min(width) {
-                    rows[dy * width + x] = pixel(x, y0 + dy, &mut state);
+            for by in (0..band_rows).step_by(BLOCK) {
+                for bx in (tx..(tx + TILE).min(width)).step_by(BLOCK) {
+                    let values = block(bx, y0 + by, &mut state);
+                    for (i, v) in values.into_iter().enumerate() {
+                        let (x, dy) = (bx + i % BLOCK, by + i / BLOCK);
+                        if x < width && dy < band_rows {
+                            rows[dy * width + x] = v;
+                        }
+                    }
                 }
             }
         }
