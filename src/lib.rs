@@ -15,6 +15,7 @@
 //! - [`stereo`]: cameras and the stereo rig, the BVH ray tracer, the IR renderer,
 //!   semi-global matching, PFM disparity files.
 //! - [`eval`]: the BSDS contour benchmark and the instance metrics.
+//! - [`model`]: FCN-DOL, the click segmentation network: training and inference.
 //!
 //! Every fallible function returns [`Result`] with the one [`Error`] type.
 
@@ -26,6 +27,7 @@ pub mod error;
 pub mod eval;
 pub mod geom;
 pub mod io;
+pub mod model;
 pub mod nn;
 pub mod parallel;
 pub mod raster;

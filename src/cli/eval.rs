@@ -24,6 +24,8 @@ pub enum EvalCommand {
     Contours(ContoursArgs),
     /// Average best IoU and boundary precision of instance proposals.
     Instances(InstancesArgs),
+    /// Run a model over a dataset: contour P/R/F, average best IoU, boundary precision, s/click.
+    Model(super::eval_model::EvalModelArgs),
 }
 
 /// `pileseg eval contours`.
@@ -71,6 +73,7 @@ pub fn run(args: EvalArgs, global: &Global) -> pileseg::Result<()> {
     match args.command {
         EvalCommand::Contours(a) => run_contours(a, global),
         EvalCommand::Instances(a) => run_instances(a, global),
+        EvalCommand::Model(a) => super::eval_model::run(global, a),
     }
 }
 

@@ -3,10 +3,14 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
+mod demo;
 mod eval;
+mod eval_model;
 mod generate;
 mod info;
+mod segment;
 mod stereo;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +36,12 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
+    /// Train FCN-DOL on a dataset (phase contours, dual or mask).
+    Train(train::TrainArgs),
+    /// Segment the object clicked at X,Y of a depth map.
+    Segment(segment::SegmentArgs),
+    /// Generate a scene, click its most graspable object, segment it with the shipped weights.
+    Demo(demo::DemoArgs),
     /// Score contour maps or instance proposals against ground truth.
     Eval(eval::EvalArgs),
 }
@@ -61,6 +71,9 @@ pub fn run() -> i32 {
         Command::Info => info::run(&global),
         Command::Generate(args) => generate::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
+        Command::Train(args) => train::run(&global, args),
+        Command::Segment(args) => segment::run(&global, args),
+        Command::Demo(args) => demo::run(&global, args),
         Command::Eval(args) => eval::run(args, &global),
     };
     match result {
