@@ -14,8 +14,8 @@ use crate::stereo::{BinGeometry, Intrinsics, StereoRig};
 use crate::{Error, Result};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use std::time::Instant;
 use std::sync::Arc;
+use std::time::Instant;
 
 /// Seconds spent in each stage of one scene.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

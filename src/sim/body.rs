@@ -75,6 +75,8 @@ pub struct RigidBody {
     pub(crate) sleep_time: f64,
     pub(crate) asleep: bool,
     pub(crate) aabb: Aabb,
+    /// World bounding box of each piece at the last [`World`](super::World) box update.
+    pub(crate) piece_aabbs: Vec<Aabb>,
 }
 
 impl RigidBody {
@@ -147,6 +149,7 @@ impl RigidBody {
             sleep_time: 0.0,
             asleep: false,
             aabb: Aabb::EMPTY,
+            piece_aabbs: Vec::new(),
         };
         if body.kind == BodyKind::Static {
             body.linear_velocity = Vec3::ZERO;

@@ -147,7 +147,9 @@ impl World {
         for b in &mut self.bodies {
             let grow = margin + dt * (b.linear_velocity.length() + b.angular_velocity.length() * b.radius);
             let pose = b.com_pose();
-            let bb = b.pieces.iter().fold(Aabb::EMPTY, |acc, (t, p)| acc.union(p.aabb(&(pose * *t))));
+            b.piece_aabbs.clear();
+            b.piece_aabbs.extend(b.pieces.iter().map(|(t, p)| p.aabb(&(pose * *t))));
+            let bb = b.piece_aabbs.iter().fold(Aabb::EMPTY, |acc, &p| acc.union(p));
             b.aabb = bb.expanded(grow);
         }
     }
@@ -163,11 +165,12 @@ impl World {
         set: &mut ContactSet,
     ) -> bool {
         let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
-        let (pose_a, pose_b) = (ba.piece_pose(ia), bb.piece_pose(ib));
-        let (shape_a, shape_b) = (&ba.pieces[ia].1, &bb.pieces[ib].1);
-        if !shape_a.aabb(&pose_a).expanded(margin).overlaps(&shape_b.aabb(&pose_b)) {
+        // Piece boxes from `update_aabbs`: the poses have not moved since.
+        if !ba.piece_aabbs[ia].expanded(margin).overlaps(&bb.piece_aabbs[ib]) {
             return false;
         }
+        let (pose_a, pose_b) = (ba.piece_pose(ia), bb.piece_pose(ib));
+        let (shape_a, shape_b) = (&ba.pieces[ia].1, &bb.pieces[ib].1);
         if bb.kind == BodyKind::Static {
             if let (ConvexShape::Cuboid { half_extents }, false) =
                 (shape_b, matches!(shape_a, ConvexShape::Sphere { .. }))

@@ -1,0 +1,36 @@
+//! The drop stage of the `generate/scene_640x480` bench scenes alone (30 catalogue
+//! objects, seeds 1..=5 as the bench cycles them): per scene the wall time, steps,
+//! whether the pile rested, bodies outside the bin, the deepest penetration and the
+//! final state hash (for determinism checks).
+
+use pileseg::data::{mix_seed, GeneratorConfig, SceneGenerator};
+use pileseg::sim::{run_drop, DropObject};
+
+fn main() -> pileseg::Result<()> {
+    let config = GeneratorConfig { objects: [30, 30], ..GeneratorConfig::default() };
+    let generator = SceneGenerator::new(&config)?;
+    for seed in [1u64, 2, 3, 4, 0] {
+        let drops: Vec<DropObject> = generator
+            .draw_objects(seed)?
+            .iter()
+            .map(|o| DropObject {
+                shape: o.shape.clone(),
+                density: config.density_kg_m3,
+                friction: config.friction,
+                restitution: config.restitution,
+            })
+            .collect();
+        let start = std::time::Instant::now();
+        let out = run_drop(&drops, &generator.scenario, mix_seed(seed, 2))?;
+        println!(
+            "seed {seed}: {:.2} s, {} steps, rest {}, outside {}, max penetration {:.3} mm, hash {:016x}",
+            start.elapsed().as_secs_f64(),
+            out.stats.steps,
+            out.stats.rest_reached,
+            out.stats.bodies_outside,
+            out.stats.max_penetration * 1e3,
+            out.state_hash
+        );
+    }
+    Ok(())
+}
