@@ -1,5 +1,5 @@
 //! The drop stage of the `generate/scene_640x480` bench scenes alone (30 catalogue
-//! objects, seeds 1..=5 as the bench cycles them): per scene the wall time, steps,
+//! objects, seeds 1, 2, 3, 4, 0 as the bench cycles them; an argument picks one): per scene the wall time, steps,
 //! whether the pile rested, bodies outside the bin, the deepest penetration and the
 //! final state hash (for determinism checks).
 
@@ -9,7 +9,9 @@ use pileseg::sim::{run_drop, DropObject};
 fn main() -> pileseg::Result<()> {
     let config = GeneratorConfig { objects: [30, 30], ..GeneratorConfig::default() };
     let generator = SceneGenerator::new(&config)?;
-    for seed in [1u64, 2, 3, 4, 0] {
+    // An optional argument picks one seed (for profiling).
+    let only: Option<u64> = std::env::args().nth(1).and_then(|a| a.parse().ok());
+    for seed in [1u64, 2, 3, 4, 0].into_iter().filter(|s| only.is_none_or(|o| o == *s)) {
         let drops: Vec<DropObject> = generator
             .draw_objects(seed)?
             .iter()

@@ -18,6 +18,8 @@ pub trait SupportMap {
 pub struct ConvexHull {
     vertices: Vec<Vec3>,
     unit_mass: MassProperties,
+    /// The largest vertex distance from the origin (the narrow phase asks per pair).
+    radius: f64,
 }
 
 impl ConvexHull {
@@ -204,7 +206,7 @@ impl ConvexShape {
             ConvexShape::Cuboid { half_extents } => half_extents.length(),
             ConvexShape::Capsule { radius, half_length } => radius + half_length,
             ConvexShape::Cylinder { radius, half_height } => radius.hypot(*half_height),
-            ConvexShape::Hull(h) => h.vertices.iter().map(|v| v.length()).fold(0.0, f64::max),
+            ConvexShape::Hull(h) => h.radius,
         }
     }
 
@@ -276,7 +278,12 @@ impl Shape {
     pub fn convex_hull(points: &[Vec3]) -> Result<Shape> {
         let mesh = geom::convex_hull(points)?;
         let unit_mass = geom::mesh_mass_properties(&mesh)?;
-        Ok(Shape::single(ConvexShape::Hull(Arc::new(ConvexHull { vertices: mesh.vertices, unit_mass }))))
+        let radius = mesh.vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
+        Ok(Shape::single(ConvexShape::Hull(Arc::new(ConvexHull {
+            vertices: mesh.vertices,
+            unit_mass,
+            radius,
+        }))))
     }
 
     /// A compound of shapes, each placed by its transform in the new shape's frame
