@@ -103,16 +103,25 @@ fn reduce(simplex: &mut Vec<SupportPoint>) -> (Vec3, bool) {
     let zero = SupportPoint { w: Vec3::ZERO, a: Vec3::ZERO, b: Vec3::ZERO };
     let mut sub = [zero; 4];
     let mut best: Option<(f64, u32, [f64; 4])> = None;
-    for mask in 1u32..(1 << n) {
-        let len = gather(mask, &mut sub);
-        let Some(l) = affine_projection(&sub[..len]) else { continue };
-        if l[..len].iter().any(|&x| x <= 0.0) {
-            continue;
+    // The newest point (last) lies in the nearest sub-simplex whenever GJK has not
+    // converged, so its regions are tried first (half the work); the others only when
+    // rounding rejects all of those.
+    let newest = 1u32 << (n - 1);
+    for with_newest in [true, false] {
+        if best.is_some() {
+            break;
         }
-        let v = sub[..len].iter().zip(l).fold(Vec3::ZERO, |acc, (p, w)| acc + p.w * w);
-        let d2 = v.length_squared();
-        if best.is_none_or(|(bd, _, _)| d2 < bd) {
-            best = Some((d2, mask, l));
+        for mask in (1u32..(1 << n)).filter(|m| (m & newest != 0) == with_newest) {
+            let len = gather(mask, &mut sub);
+            let Some(l) = affine_projection(&sub[..len]) else { continue };
+            if l[..len].iter().any(|&x| x <= 0.0) {
+                continue;
+            }
+            let v = sub[..len].iter().zip(l).fold(Vec3::ZERO, |acc, (p, w)| acc + p.w * w);
+            let d2 = v.length_squared();
+            if best.is_none_or(|(bd, _, _)| d2 < bd) {
+                best = Some((d2, mask, l));
+            }
         }
     }
     // Numerically every region may be rejected on a degenerate simplex: keep the nearest vertex.
