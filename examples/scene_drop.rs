@@ -12,8 +12,8 @@ fn main() -> pileseg::Result<()> {
     // An optional argument picks one seed (for profiling).
     let only: Option<u64> = std::env::args().nth(1).and_then(|a| a.parse().ok());
     for seed in [1u64, 2, 3, 4, 0].into_iter().filter(|s| only.is_none_or(|o| o == *s)) {
-        let drops: Vec<DropObject> = generator
-            .draw_objects(seed)?
+        let instances = generator.draw_objects(seed)?;
+        let drops: Vec<DropObject> = instances
             .iter()
             .map(|o| DropObject {
                 shape: o.shape.clone(),
@@ -33,6 +33,11 @@ fn main() -> pileseg::Result<()> {
             out.stats.max_penetration * 1e3,
             out.state_hash
         );
+        for (b, o) in out.bodies.iter().zip(&instances) {
+            if !b.resting {
+                println!("  still moving: {} (sleeping {}, inside {})", o.name, b.sleeping, b.inside_bin);
+            }
+        }
     }
     Ok(())
 }
