@@ -289,10 +289,9 @@ fn backward_with(
         let mut grad_weight = Tensor::zeros(weight.shape());
         if s.batch > 0 {
             let (go, x) = (grad_output.data(), input.data());
-            winograd_wgrad::conv3x3_weight_grad(x, go, s.problem(), grad_weight.data_mut(), ws, variant);
-            if let Some(gi) = grad_input.as_mut() {
-                winograd::conv3x3_backward_input(go, weight.data(), s.problem(), gi.data_mut(), ws, variant);
-            }
+            let gi = grad_input.as_mut().map(Tensor::data_mut);
+            let (dw, wt) = (grad_weight.data_mut(), weight.data());
+            winograd_wgrad::conv3x3_backward(x, wt, go, s.problem(), dw, gi, ws, variant);
         }
         return Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias });
     }

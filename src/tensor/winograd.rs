@@ -3,14 +3,14 @@
 //!
 //! Steps: kernels to `U[xi][c][k]`; input to channels-innermost (NHWC, channels padded
 //! to `LANES`); per block of tile rows, input tiles to `V[xi][tile][c]`, then α² GEMMs
-//! `M[xi] = V[xi] · U[xi]`, then output tiles into an NHWC buffer; finally back to NCHW.
+//! `M[xi] = V[xi] · U[xi]`, then output tiles straight into the NCHW planes (bias, ReLU fused).
 //! Blocks are spread over the pool, each with its own scratch and sequential GEMMs.
 
 use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
-use super::winograd_tiles::{input_tile, kernel_tile, output_tile, Tiling, F2, F4, LANES};
+use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
 use super::workspace::Workspace;
 
 /// Which F(m×m, 3×3) to use.
@@ -24,8 +24,6 @@ pub enum WinogradVariant {
 
 /// Tiles per block (one block: consecutive tile rows of one image).
 const BLOCK_TILES: usize = 128;
-/// Output rows per parallel unit of the final NHWC → NCHW copy.
-const BAND_ROWS: usize = 16;
 
 /// Whether Winograd can compute a convolution with geometry `g` at all.
 pub(crate) fn fits(g: &ColGeom) -> bool {
@@ -96,28 +94,17 @@ pub(crate) fn conv3x3(
     }
 }
 
-/// Input gradient of a forward [`conv3x3`] with sizes `p`: `grad_out` `[N, Cout, Ho, Wo]`
-/// into `grad_in` `[N, Cin, H, W]`.
-pub(crate) fn conv3x3_backward_input(
-    grad_out: &[f32],
-    weight: &[f32],
-    p: Problem,
-    grad_in: &mut [f32],
-    ws: &mut Workspace,
-    v: WinogradVariant,
-) {
+/// The input gradient of a forward [`conv3x3`] with sizes `p` is itself a stride-1 3×3
+/// convolution of the output gradient with the flipped, transposed kernel: its sizes.
+pub(crate) fn input_grad_problem(p: &Problem) -> Problem {
     let (ho, wo) = (p.h + 2 * p.padding.0 - 2, p.w + 2 * p.padding.1 - 2);
-    let q = Problem {
+    Problem {
         batch: p.batch,
         cin: p.cout,
         cout: p.cin,
         h: ho,
         w: wo,
         padding: (2 - p.padding.0, 2 - p.padding.1),
-    };
-    match v {
-        WinogradVariant::F2 => run::<2, 4, F2>(grad_out, weight, true, q, grad_in, ws, Epilogue::default()),
-        WinogradVariant::F4 => run::<4, 6, F4>(grad_out, weight, true, q, grad_in, ws, Epilogue::default()),
     }
 }
 
@@ -136,7 +123,9 @@ fn weight_transform<const M: usize, const A: usize, T: Tiling<M, A>>(
     kp: usize,
     u: &mut [f32],
 ) {
-    u[..A * A * cp * kp].fill(0.0);
+    if cp != p.cin || kp != p.cout {
+        u[..A * A * cp * kp].fill(0.0);
+    }
     let mut tile = [[0.0f32; A]; A];
     for k in 0..p.cout {
         for c in 0..p.cin {
@@ -164,6 +153,41 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws: &mut Workspace,
     epilogue: Epilogue,
 ) {
+    let cp = round_up(p.cin, LANES);
+    let mut xh = ws.take(1, p.batch * p.h * p.w * cp);
+    nhwc(x, p.batch, p.cin, p.h, p.w, cp, &mut xh);
+    run_nhwc::<M, A, T>(&xh, weight, flipped, p, out, ws, epilogue);
+    ws.put(1, xh);
+}
+
+/// Planes `[N, C, h, w]` to channels-innermost rows `[N·h][w × cp]` (channels `C..cp` zero).
+pub(crate) fn nhwc(
+    src: &[f32],
+    batch: usize,
+    channels: usize,
+    h: usize,
+    w: usize,
+    cp: usize,
+    dst: &mut [f32],
+) {
+    dst[..batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
+        let (n, y) = (r / h, r % h);
+        to_channels_innermost(|c| &src[((n * channels + c) * h + y) * w..][..w], channels, w, cp, row);
+    });
+}
+
+/// The Winograd convolution of `xh`, the input already channels-innermost (`[N][H][W][cp]`,
+/// as [`nhwc`] writes it), into `out` (NCHW); output tiles go straight into their planes.
+/// Uses workspace slot 0 only.
+pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
+    xh: &[f32],
+    weight: &[f32],
+    flipped: bool,
+    p: Problem,
+    out: &mut [f32],
+    ws: &mut Workspace,
+    epilogue: Epilogue,
+) {
     let (cp, kp) = (round_up(p.cin, LANES), round_up(p.cout, LANES));
     let (h, w) = (p.h, p.w);
     let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
@@ -171,28 +195,17 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let mut u = ws.take(0, A * A * cp * kp);
     weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, &mut u);
 
-    // input to NHWC with padded channels
-    let mut xh = ws.take(1, p.batch * h * w * cp);
-    xh[..p.batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
-        let (n, y) = (r / h, r % h);
-        let plane = |c: usize| &x[((n * p.cin + c) * h + y) * w..][..w];
-        to_channels_innermost(plane, p.cin, w, cp, row);
-    });
-
-    // blocks of tile rows, their output regions in the NHWC buffer
+    // blocks of tile rows; each block gets, per output plane, the band of rows it covers
     let rows_per_block = rows_per_block(p.batch, ty, tx);
     let blocks_per_image = ty.div_ceil(rows_per_block);
     let blocks = p.batch * blocks_per_image;
-    let row_len = tx * M * kp;
-    let mut oh = ws.take(2, p.batch * ty * M * row_len);
-    let mut outs = Vec::with_capacity(blocks);
-    let mut rest = &mut oh[..p.batch * ty * M * row_len];
-    for b in 0..blocks {
-        let g = b % blocks_per_image;
-        let rows = ((g + 1) * rows_per_block).min(ty) - g * rows_per_block;
-        let (mine, tail) = rest.split_at_mut(rows * M * row_len);
-        outs.push(mine);
-        rest = tail;
+    let plane = ho * wo;
+    let mut by_block: Vec<Vec<&mut [f32]>> = (0..blocks).map(|_| Vec::with_capacity(p.cout)).collect();
+    for (nk, pl) in out[..p.batch * p.cout * plane].chunks_mut(plane).enumerate() {
+        let n = nk / p.cout;
+        for (g, band) in pl.chunks_mut(rows_per_block * M * wo).enumerate() {
+            by_block[n * blocks_per_image + g].push(band);
+        }
     }
     let threads = rayon::current_num_threads().max(1);
     let per_group = blocks.div_ceil(threads.min(blocks).max(1));
@@ -201,17 +214,17 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let v_len = A * A * max_tiles * cp;
     let scratch = v_len + A * A * max_tiles * kp;
     let bufs = ws.buffers(groups, scratch);
-    let (u_ref, xh_ref) = (&u[..], &xh[..]);
-    outs.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
+    let u_ref = &u[..];
+    by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(gi, (block_outs, buf))| {
             let (vbuf, mbuf) = buf[..scratch].split_at_mut(v_len);
-            for (j, o) in block_outs.iter_mut().enumerate() {
+            for (j, planes) in block_outs.iter_mut().enumerate() {
                 let b = gi * per_group + j;
                 let (n, g) = (b / blocks_per_image, b % blocks_per_image);
                 let ty0 = g * rows_per_block;
                 let ty1 = (ty0 + rows_per_block).min(ty);
                 let tiles = (ty1 - ty0) * tx;
-                let image = &xh_ref[n * h * w * cp..][..h * w * cp];
+                let image = &xh[n * h * w * cp..][..h * w * cp];
                 for t in 0..tiles {
                     let (tyy, txx) = (ty0 + t / tx, t % tx);
                     let y0 = (tyy * M) as isize - p.padding.0 as isize;
@@ -221,62 +234,27 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
                 for xi in 0..A * A {
                     let vx = &vbuf[xi * tiles * cp..][..tiles * cp];
                     let ux = &u_ref[xi * cp * kp..][..cp * kp];
-                    gemm(
-                        tiles,
-                        kp,
-                        cp,
-                        vx,
-                        false,
-                        ux,
-                        false,
-                        &mut mbuf[xi * tiles * kp..][..tiles * kp],
-                        false,
-                        Parallelism::Seq,
-                    );
+                    let mx = &mut mbuf[xi * tiles * kp..][..tiles * kp];
+                    gemm(tiles, kp, cp, vx, false, ux, false, mx, false, Parallelism::Seq);
                 }
+                let mut dst = TileDst {
+                    planes: &mut planes[..],
+                    wo,
+                    at: (0, 0),
+                    size: (0, 0),
+                    bias: epilogue.bias,
+                    relu: epilogue.relu,
+                };
                 for t in 0..tiles {
                     let (row, txx) = (t / tx, t % tx);
-                    output_tile::<M, A, T>(mbuf, t, tiles, kp, &mut o[row * M * row_len..], row_len, txx * M);
+                    dst.at = (row * M, txx * M);
+                    dst.size = (M.min(ho - (ty0 + row) * M), M.min(wo - txx * M));
+                    output_tile::<M, A, T>(mbuf, t, tiles, kp, &mut dst);
                 }
             }
         },
     );
-    drop(outs);
-
-    // NHWC (padded) back to NCHW, LANES planes × BAND_ROWS rows per unit
-    let oh_ref = &oh[..];
-    let plane = ho * wo;
-    out[..p.batch * p.cout * plane].par_chunks_mut(p.cout * plane).enumerate().for_each(|(n, sample)| {
-        sample.par_chunks_mut(LANES * plane).enumerate().for_each(|(kb, planes)| {
-            let bands = ho.div_ceil(BAND_ROWS);
-            let mut by_band: Vec<Vec<&mut [f32]>> = (0..bands).map(|_| Vec::with_capacity(LANES)).collect();
-            for pl in planes.chunks_mut(plane) {
-                for (bi, band) in pl.chunks_mut(BAND_ROWS * wo).enumerate() {
-                    by_band[bi].push(band);
-                }
-            }
-            by_band.into_par_iter().enumerate().for_each(|(bi, mut dst)| {
-                let rows = dst[0].len() / wo;
-                for r in 0..rows {
-                    let y = bi * BAND_ROWS + r;
-                    let src = &oh_ref[(n * ty * M + y) * row_len..][..wo * kp];
-                    let bias = epilogue.bias.map(|b| &b[kb * LANES..]);
-                    to_planes(
-                        src,
-                        kp,
-                        kb * LANES,
-                        wo,
-                        r * wo,
-                        &mut dst,
-                        Epilogue { bias, relu: epilogue.relu },
-                    );
-                }
-            });
-        });
-    });
     ws.put(0, u);
-    ws.put(1, xh);
-    ws.put(2, oh);
 }
 
 /// A 16×16 register transpose: `t[i][j] = m[j][i]`.
@@ -317,44 +295,6 @@ pub(crate) fn to_channels_innermost<'a>(
             transpose16(&m, &mut t);
             for (xx, tx) in t.iter().enumerate().take(xn) {
                 row[(xb + xx) * cp + cb..][..LANES].copy_from_slice(tx);
-            }
-        }
-    }
-}
-
-/// Copies lanes `k0..k0 + dst.len()` of a channels-innermost row `src` (`wo × kp`) into
-/// the planes `dst[e][at..at + wo]`, through 16×16 register tiles, applying `epilogue`
-/// (its bias starts at lane `k0`).
-fn to_planes(
-    src: &[f32],
-    kp: usize,
-    k0: usize,
-    wo: usize,
-    at: usize,
-    dst: &mut [&mut [f32]],
-    epilogue: Epilogue,
-) {
-    let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
-    for xb in (0..wo).step_by(LANES) {
-        let xn = LANES.min(wo - xb);
-        for (xx, r) in m.iter_mut().enumerate().take(xn) {
-            *r = src[(xb + xx) * kp + k0..][..LANES].try_into().expect("a lane is LANES long");
-        }
-        transpose16(&m, &mut t);
-        for (e, te) in t.iter_mut().enumerate().take(dst.len()) {
-            let b = epilogue.bias.map_or(0.0, |b| b[e]);
-            match (b != 0.0, epilogue.relu) {
-                (true, true) => te.iter_mut().for_each(|v| *v = (*v + b).max(0.0)),
-                (true, false) => te.iter_mut().for_each(|v| *v += b),
-                (false, true) => te.iter_mut().for_each(|v| *v = v.max(0.0)),
-                (false, false) => {}
-            }
-        }
-        for (d, te) in dst.iter_mut().zip(&t) {
-            if xn == LANES {
-                d[at + xb..at + xb + LANES].copy_from_slice(te);
-            } else {
-                d[at + xb..at + xb + xn].iter_mut().zip(te).for_each(|(d, &v)| *d = v);
             }
         }
     }

@@ -137,9 +137,9 @@ pub(crate) fn kernel_tile<const M: usize, const A: usize, T: Tiling<M, A>>(g: &[
 
 /// Input transform of the tile whose top-left pixel is `(y0, x0)` (may be negative:
 /// padding) of an image `h × w × cp` (channels innermost, `cp` a multiple of `LANES`).
-/// Writes `v[(xi·tiles + tile)·cp + c]` for the `α²` positions `xi`.
+/// Writes `v[(xi·tiles + tile)·cp + c]` for the `α²` positions `xi`. The tile is never
+/// staged in a zeroed array: columns are transformed as they are loaded.
 #[allow(clippy::too_many_arguments)] // reason: a kernel on plain slices and their geometry
-#[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     image: &[f32],
     h: usize,
@@ -150,35 +150,21 @@ pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     tile: usize,
     tiles: usize,
 ) {
+    let inside = |y: isize, x: isize| y >= 0 && y < h as isize && x >= 0 && x < w as isize;
     for cc in (0..cp).step_by(LANES) {
-        let mut d = [[[0.0f32; LANES]; A]; A];
-        for (j, drow) in d.iter_mut().enumerate() {
-            let y = y0 + j as isize;
-            if y < 0 || y >= h as isize {
-                continue;
+        let load = |j: usize, l: usize| -> Lane {
+            let (y, x) = (y0 + j as isize, x0 + l as isize);
+            if inside(y, x) {
+                let at = (y as usize * w + x as usize) * cp + cc;
+                image[at..at + LANES].try_into().expect("a lane is LANES long")
+            } else {
+                [0.0; LANES]
             }
-            for (l, dv) in drow.iter_mut().enumerate() {
-                let x = x0 + l as isize;
-                if x >= 0 && x < w as isize {
-                    let at = (y as usize * w + x as usize) * cp + cc;
-                    *dv = image[at..at + LANES].try_into().expect("a lane is LANES long");
-                }
-            }
-        }
-        // columns first: cols[l] = Bᵀ · (column l of d); then rows
-        let mut cols = [[[0.0f32; LANES]; A]; A];
-        let mut tmp = [[0.0f32; LANES]; A];
-        for (l, col) in cols.iter_mut().enumerate() {
-            for (j, t) in tmp.iter_mut().enumerate() {
-                *t = d[j][l];
-            }
-            *col = T::bt(&tmp);
-        }
+        };
+        // columns first: cols[l] = Bᵀ · (column l of the tile); then rows
+        let cols: [[Lane; A]; A] = std::array::from_fn(|l| T::bt(&std::array::from_fn(|j| load(j, l))));
         for i in 0..A {
-            for (l, t) in tmp.iter_mut().enumerate() {
-                *t = cols[l][i];
-            }
-            let row = T::bt(&tmp);
+            let row = T::bt(&std::array::from_fn(|l| cols[l][i]));
             for (q, lane) in row.iter().enumerate() {
                 let at = ((i * A + q) * tiles + tile) * cp + cc;
                 v[at..at + LANES].copy_from_slice(lane);
@@ -187,40 +173,59 @@ pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     }
 }
 
-/// Output transform of tile `tile` from `m_buf[(xi·tiles + tile)·kp + k]` into the m×m
-/// block at column `x0` of `out` (rows of `row_len` values, channels innermost).
-#[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
+/// Where one output tile goes: channel planes `dst[k]` (rows of `wo` values), the tile's
+/// top-left at `(y0, x0)` of them, of which only `rows × cols` lie inside the image; each
+/// value becomes `relu?(v + bias[k])`.
+pub(crate) struct TileDst<'a, 'b> {
+    pub planes: &'a mut [&'b mut [f32]],
+    pub wo: usize,
+    pub at: (usize, usize),
+    pub size: (usize, usize),
+    pub bias: Option<&'a [f32]>,
+    pub relu: bool,
+}
+
+/// Output transform of tile `tile` from `m_buf[(xi·tiles + tile)·kp + k]` straight into
+/// the channel planes of `dst` (NCHW), with bias and ReLU fused.
 pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     m_buf: &[f32],
     tile: usize,
     tiles: usize,
     kp: usize,
-    out: &mut [f32],
-    row_len: usize,
-    x0: usize,
+    dst: &mut TileDst,
 ) {
-    for kc in (0..kp).step_by(LANES) {
-        let lane = |xi: usize| -> &Lane {
+    let (rows, cols_in) = dst.size;
+    let (y0, x0) = dst.at;
+    let channels = dst.planes.len();
+    for kc in (0..channels).step_by(LANES) {
+        let lane = |xi: usize| -> Lane {
             let at = (xi * tiles + tile) * kp + kc;
             m_buf[at..at + LANES].try_into().expect("a lane is LANES long")
         };
+        let kn = LANES.min(channels - kc);
+        let bias: Lane = std::array::from_fn(|e| match dst.bias {
+            Some(b) if e < kn => b[kc + e],
+            _ => 0.0,
+        });
         // columns first: cols[e] = Aᵀ · (column e of the α×α tile); then rows
-        let mut cols = [[[0.0f32; LANES]; M]; A];
-        let mut tmp = [[0.0f32; LANES]; A];
-        for (e, col) in cols.iter_mut().enumerate() {
-            for (a, t) in tmp.iter_mut().enumerate() {
-                *t = *lane(a * A + e);
+        let cols: [[Lane; M]; A] = std::array::from_fn(|e| T::at(&std::array::from_fn(|a| lane(a * A + e))));
+        for i in 0..rows {
+            let mut row = T::at(&std::array::from_fn(|e| cols[e][i]));
+            // bias and ReLU lane-wise (vectorised), then each channel's M values to its plane
+            for r in &mut row {
+                *r = zip(r, &bias, |v, b| v + b);
+                if dst.relu {
+                    *r = zip(r, r, |v, _| v.max(0.0));
+                }
             }
-            *col = T::at(&tmp);
-        }
-        for i in 0..M {
-            for (e, t) in tmp.iter_mut().enumerate() {
-                *t = cols[e][i];
-            }
-            let row = T::at(&tmp);
-            for (j, lane) in row.iter().enumerate() {
-                let at = i * row_len + (x0 + j) * kp + kc;
-                out[at..at + LANES].copy_from_slice(lane);
+            let at = (y0 + i) * dst.wo + x0;
+            for (e, plane) in dst.planes[kc..kc + kn].iter_mut().enumerate() {
+                let values: [f32; M] = std::array::from_fn(|j| row[j][e]);
+                if cols_in == M {
+                    plane[at..at + M].copy_from_slice(&values);
+                } else {
+                    plane[at..at + cols_in].copy_from_slice(&values[..cols_in]);
+                }
             }
         }
     }

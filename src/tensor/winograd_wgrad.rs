@@ -3,43 +3,45 @@
 //! Forward per tile: `Y = Aᵀ [(G g Gᵀ) ⊙ (Bᵀ d B)] A`, summed over input channels. Hence
 //! `dL/dg = Σ_tiles Gᵀ [(A dY Aᵀ) ⊙ (Bᵀ d B)] G`: per transformed position `xi`, one GEMM
 //! `dU[xi] (Cout × Cin) += M̄[xi]ᵀ · V[xi]` over the tiles, then `Gᵀ dU G` per kernel.
+//! The input gradient reuses the channels-innermost output gradient made for this.
 
 use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
-use super::winograd::{round_up, rows_per_block, to_channels_innermost, Problem, WinogradVariant};
+use super::winograd::{
+    input_grad_problem, nhwc, round_up, rows_per_block, run_nhwc, Epilogue, Problem, WinogradVariant,
+};
 use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
 use super::workspace::Workspace;
 
-/// `dw` `[Cout, Cin, 3, 3]` = the weight gradient of a forward stride-1 3×3 convolution
-/// of `x` `[N, Cin, H, W]` with sizes `p`, given `grad_out` `[N, Cout, Ho, Wo]`.
-pub(crate) fn conv3x3_weight_grad(
+/// Backward of a forward stride-1 3×3 convolution of `x` `[N, Cin, H, W]` with `weight`
+/// and sizes `p`, given `grad_out` `[N, Cout, Ho, Wo]`: the weight gradient into `dw`
+/// `[Cout, Cin, 3, 3]` and, if asked, the input gradient into `grad_in` `[N, Cin, H, W]`.
+/// The output gradient goes to the channels-innermost layout once, for both.
+#[allow(clippy::too_many_arguments)] // reason: both gradients of one layer, on plain slices
+pub(crate) fn conv3x3_backward(
     x: &[f32],
+    weight: &[f32],
     grad_out: &[f32],
     p: Problem,
     dw: &mut [f32],
+    grad_in: Option<&mut [f32]>,
     ws: &mut Workspace,
     v: WinogradVariant,
 ) {
     match v {
-        WinogradVariant::F2 => run::<2, 4, F2>(x, grad_out, p, dw, ws),
-        WinogradVariant::F4 => run::<4, 6, F4>(x, grad_out, p, dw, ws),
+        WinogradVariant::F2 => run::<2, 4, F2>(x, weight, grad_out, p, dw, grad_in, ws),
+        WinogradVariant::F4 => run::<4, 6, F4>(x, weight, grad_out, p, dw, grad_in, ws),
     }
-}
-
-/// Planes `[N, C, h, w]` to channels-innermost rows `[N·h][w × cp]`.
-fn nhwc(src: &[f32], batch: usize, channels: usize, h: usize, w: usize, cp: usize, dst: &mut [f32]) {
-    dst[..batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
-        let (n, y) = (r / h, r % h);
-        to_channels_innermost(|c| &src[((n * channels + c) * h + y) * w..][..w], channels, w, cp, row);
-    });
 }
 
 fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     x: &[f32],
+    weight: &[f32],
     grad_out: &[f32],
     p: Problem,
     dw: &mut [f32],
+    grad_in: Option<&mut [f32]>,
     ws: &mut Workspace,
 ) {
     let (cp, kp) = (round_up(p.cin, LANES), round_up(p.cout, LANES));
@@ -112,5 +114,9 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
         }
     }
     ws.put(1, xh);
+    if let Some(gi) = grad_in {
+        let q = input_grad_problem(&p);
+        run_nhwc::<M, A, T>(&gh, weight, true, q, gi, ws, Epilogue::default());
+    }
     ws.put(2, gh);
 }
