@@ -257,18 +257,9 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws.put(0, u);
 }
 
-/// A 16×16 register transpose: `t[i][j] = m[j][i]`.
-#[inline(always)]
-fn transpose16(m: &[[f32; LANES]; LANES], t: &mut [[f32; LANES]; LANES]) {
-    for (j, row) in m.iter().enumerate() {
-        for (i, &v) in row.iter().enumerate() {
-            t[i][j] = v;
-        }
-    }
-}
-
 /// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost
-/// into `row` (`w × cp`, channels `cin..cp` zero), through 16×16 register tiles.
+/// into `row` (`w × cp`, channels `cin..cp` zero): per block of `LANES` channels, each
+/// pixel's lane is gathered from the block's planes and stored whole.
 pub(crate) fn to_channels_innermost<'a>(
     plane: impl Fn(usize) -> &'a [f32],
     cin: usize,
@@ -276,25 +267,21 @@ pub(crate) fn to_channels_innermost<'a>(
     cp: usize,
     row: &mut [f32],
 ) {
-    let (mut m, mut t) = ([[0.0f32; LANES]; LANES], [[0.0f32; LANES]; LANES]);
     for cb in (0..cp).step_by(LANES) {
         let cn = LANES.min(cin.saturating_sub(cb));
-        for xb in (0..w).step_by(LANES) {
-            let xn = LANES.min(w - xb);
-            if cn < LANES || xn < LANES {
-                m = [[0.0f32; LANES]; LANES];
-            }
-            for (c, r) in m.iter_mut().enumerate().take(cn) {
-                let src = &plane(cb + c)[xb..];
-                if xn == LANES {
-                    *r = src[..LANES].try_into().expect("a lane is LANES long");
-                } else {
-                    r[..xn].iter_mut().zip(src).for_each(|(d, &v)| *d = v);
+        let empty: &[f32] = &[];
+        let planes: [&[f32]; LANES] =
+            std::array::from_fn(|c| if c < cn { &plane(cb + c)[..w] } else { empty });
+        for (x, px) in row.chunks_exact_mut(cp).take(w).enumerate() {
+            let lane = &mut px[cb..cb + LANES];
+            if cn == LANES {
+                for (d, p) in lane.iter_mut().zip(&planes) {
+                    *d = p[x];
                 }
-            }
-            transpose16(&m, &mut t);
-            for (xx, tx) in t.iter().enumerate().take(xn) {
-                row[(xb + xx) * cp + cb..][..LANES].copy_from_slice(tx);
+            } else {
+                for (c, d) in lane.iter_mut().enumerate() {
+                    *d = if c < cn { planes[c][x] } else { 0.0 };
+                }
             }
         }
     }

@@ -140,6 +140,7 @@ pub(crate) fn kernel_tile<const M: usize, const A: usize, T: Tiling<M, A>>(g: &[
 /// Writes `v[(xi·tiles + tile)·cp + c]` for the `α²` positions `xi`. The tile is never
 /// staged in a zeroed array: columns are transformed as they are loaded.
 #[allow(clippy::too_many_arguments)] // reason: a kernel on plain slices and their geometry
+#[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     image: &[f32],
     h: usize,
@@ -187,6 +188,7 @@ pub(crate) struct TileDst<'a, 'b> {
 
 /// Output transform of tile `tile` from `m_buf[(xi·tiles + tile)·kp + k]` straight into
 /// the channel planes of `dst` (NCHW), with bias and ReLU fused.
+#[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     m_buf: &[f32],
     tile: usize,
@@ -208,23 +210,33 @@ pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
             _ => 0.0,
         });
         // columns first: cols[e] = Aᵀ · (column e of the α×α tile); then rows
-        let cols: [[Lane; M]; A] = std::array::from_fn(|e| T::at(&std::array::from_fn(|a| lane(a * A + e))));
+        let mut cols = [[[0.0f32; LANES]; M]; A];
+        let mut tmp = [[0.0f32; LANES]; A];
+        for (e, col) in cols.iter_mut().enumerate() {
+            for (a, t) in tmp.iter_mut().enumerate() {
+                *t = lane(a * A + e);
+            }
+            *col = T::at(&tmp);
+        }
+        let mut by_channel = [[0.0f32; M]; LANES];
         for i in 0..rows {
-            let mut row = T::at(&std::array::from_fn(|e| cols[e][i]));
+            for (e, t) in tmp.iter_mut().enumerate() {
+                *t = cols[e][i];
+            }
+            let row = T::at(&tmp);
             // bias and ReLU lane-wise (vectorised), then each channel's M values to its plane
-            for r in &mut row {
-                *r = zip(r, &bias, |v, b| v + b);
-                if dst.relu {
-                    *r = zip(r, r, |v, _| v.max(0.0));
+            for (j, r) in row.iter().enumerate() {
+                for (e, ch) in by_channel.iter_mut().enumerate() {
+                    let v = r[e] + bias[e];
+                    ch[j] = if dst.relu { v.max(0.0) } else { v };
                 }
             }
             let at = (y0 + i) * dst.wo + x0;
-            for (e, plane) in dst.planes[kc..kc + kn].iter_mut().enumerate() {
-                let values: [f32; M] = std::array::from_fn(|j| row[j][e]);
+            for (plane, ch) in dst.planes[kc..kc + kn].iter_mut().zip(&by_channel) {
                 if cols_in == M {
-                    plane[at..at + M].copy_from_slice(&values);
+                    plane[at..at + M].copy_from_slice(ch);
                 } else {
-                    plane[at..at + cols_in].copy_from_slice(&values[..cols_in]);
+                    plane[at..at + cols_in].copy_from_slice(&ch[..cols_in]);
                 }
             }
         }
