@@ -8,11 +8,11 @@ use pileseg::sim::{run_drop, DropScenario};
 fn drop_bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("drop");
     group.sample_size(10);
-    for n in [10usize, 30] {
+    for (n, id) in [(10usize, "mixed_10"), (30, "mixed_30")] {
         let scenario = DropScenario::default();
         let probe = run_drop(&bench_objects(n, 12345).unwrap(), &scenario, 12345).unwrap();
-        eprintln!("drop/mixed_{n}: {:?}", probe.stats);
-        group.bench_function(format!("mixed_{n}"), |b| {
+        eprintln!("drop/{id}: {:?}", probe.stats);
+        group.bench_function(id, |b| {
             b.iter(|| {
                 let objects = bench_objects(n, 12345).unwrap();
                 run_drop(&objects, &scenario, 12345).unwrap()

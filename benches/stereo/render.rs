@@ -16,7 +16,7 @@ pub fn benches(c: &mut Criterion) {
     let (width, height) = (640, 480);
     let mut group = c.benchmark_group("bvh");
     group.throughput(Throughput::Elements(scene.triangle_count() as u64));
-    group.bench_function("build_scene30", |b| b.iter(|| black_box(scene.build_bvh().expect("bvh"))));
+    group.bench_function(super::ids::BVH_BUILD, |b| b.iter(|| black_box(scene.build_bvh().expect("bvh"))));
     group.bench_function("build_scene30_two_level", |b| {
         b.iter(|| black_box(TwoLevelBvh::build(&scene).expect("bvh")))
     });
@@ -26,7 +26,7 @@ pub fn benches(c: &mut Criterion) {
     let camera = bench_camera(width, height);
     let mut group = c.benchmark_group("render");
     group.throughput(Throughput::Elements((width * height) as u64));
-    group.bench_function("primary_640x480", |b| b.iter(|| black_box(cast_primary(&bvh, &camera))));
+    group.bench_function(super::ids::PRIMARY, |b| b.iter(|| black_box(cast_primary(&bvh, &camera))));
     let two = TwoLevelBvh::build(&scene).expect("bvh");
     group.bench_function("primary_640x480_two_level", |b| {
         b.iter(|| black_box(cast_primary_two_level(&two, &camera)))
@@ -39,6 +39,6 @@ pub fn benches(c: &mut Criterion) {
     let settings = RenderSettings::default();
     let renderer = Renderer::new(&scene, &rig, &settings).expect("renderer");
     group.throughput(Throughput::Elements((2 * width * height) as u64));
-    group.bench_function("stereo_pair_640x480", |b| b.iter(|| black_box(renderer.render_stereo())));
+    group.bench_function(super::ids::STEREO_PAIR, |b| b.iter(|| black_box(renderer.render_stereo())));
     group.finish();
 }

@@ -18,7 +18,7 @@ pub fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("sgm");
     group.throughput(Throughput::Elements((width * height * num_disp) as u64));
     group.sample_size(20);
-    group.bench_function("640x480_d128", |b| {
+    group.bench_function(super::ids::SGM, |b| {
         b.iter(|| black_box(match_pair(&pair.left, &pair.right, &params).expect("match")))
     });
     group.finish();
