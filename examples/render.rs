@@ -8,7 +8,7 @@ use pileseg::geom::{
     capsule, convex_hull, cuboid, cylinder, ellipsoid, Aabb, Quat, Transform, TriMesh, Vec3,
 };
 use pileseg::stereo::{BinGeometry, RenderSettings, Renderer, Scene, StereoRig};
-use pileseg::{Error, Raster, Result};
+use pileseg::{Error, Result};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::path::PathBuf;
@@ -53,40 +53,6 @@ fn stack(rng: &mut StdRng, meshes: &[Arc<TriMesh>], bin: &BinGeometry) -> Vec<Tr
     poses
 }
 
-/// A blue (near) → red (far) ramp over the finite depths; black where invalid.
-fn colourize_depth(depth: &Raster<f32>) -> Raster<[u8; 3]> {
-    let finite = depth.data.iter().copied().filter(|z| z.is_finite());
-    let (lo, hi) = finite.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), z| (a.min(z), b.max(z)));
-    depth.map(|&z| {
-        if !z.is_finite() {
-            return [0, 0, 0];
-        }
-        let t = ((z - lo) / (hi - lo).max(1e-6)).clamp(0.0, 1.0);
-        let ramp = |c: f32| ((1.5 - (4.0 * (t - c)).abs()).clamp(0.0, 1.0) * 255.0) as u8;
-        [ramp(0.75), ramp(0.5), ramp(0.25)]
-    })
-}
-
-/// A distinct colour per label (golden-angle hues); black for 0.
-fn colourize_labels(labels: &Raster<u16>) -> Raster<[u8; 3]> {
-    labels.map(|&l| {
-        if l == 0 {
-            return [0, 0, 0];
-        }
-        let h = (f32::from(l) * 137.508).rem_euclid(360.0) / 60.0;
-        let x = 1.0 - (h.rem_euclid(2.0) - 1.0).abs();
-        let (r, g, b) = match h as u32 {
-            0 => (1.0, x, 0.0),
-            1 => (x, 1.0, 0.0),
-            2 => (0.0, 1.0, x),
-            3 => (0.0, x, 1.0),
-            4 => (x, 0.0, 1.0),
-            _ => (1.0, 0.0, x),
-        };
-        [(r * 230.0 + 25.0) as u8, (g * 230.0 + 25.0) as u8, (b * 230.0 + 25.0) as u8]
-    })
-}
-
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let out = PathBuf::from(args.first().map_or(".", String::as_str));
@@ -116,8 +82,8 @@ fn main() -> Result<()> {
     let rendered = start.elapsed() - built;
     pileseg::io::write_gray8(out.join("left.png"), &render.left)?;
     pileseg::io::write_gray8(out.join("right.png"), &render.right)?;
-    pileseg::io::write_rgb8(out.join("depth.png"), &colourize_depth(&render.depth_m))?;
-    pileseg::io::write_rgb8(out.join("labels.png"), &colourize_labels(&render.labels))?;
+    pileseg::io::write_rgb8(out.join("depth.png"), &pileseg::colour::depth_colours(&render.depth_m))?;
+    pileseg::io::write_rgb8(out.join("labels.png"), &pileseg::colour::label_colours(&render.labels))?;
     println!(
         "{count} objects, {} triangles: BVH and pattern {:.1} ms, stereo pair at {} spp {:.1} ms -> {}",
         scene.triangle_count(),

@@ -22,6 +22,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod colour;
 pub mod data;
 pub mod error;
 pub mod eval;

@@ -7,7 +7,7 @@ use super::Global;
 use clap::Args;
 use pileseg::data::{GeneratorConfig, SceneGenerator, SceneKind};
 use pileseg::model::{iou, FcnDol, Segmenter, TrainScene};
-use pileseg::{Raster, Result};
+use pileseg::Result;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -23,29 +23,6 @@ pub struct DemoArgs {
     /// Where the PNGs go.
     #[arg(long, default_value = "demo")]
     out: PathBuf,
-}
-
-/// A blue → cyan → green → yellow → red ramp of `t` in [0, 1].
-fn ramp(t: f32) -> [u8; 3] {
-    let stops = [
-        [48.0, 18.0, 59.0],
-        [40.0, 150.0, 230.0],
-        [60.0, 200.0, 90.0],
-        [240.0, 220.0, 40.0],
-        [200.0, 30.0, 20.0],
-    ];
-    let x = t.clamp(0.0, 1.0) * (stops.len() - 1) as f32;
-    let (i, f) = ((x as usize).min(stops.len() - 2), x - (x as usize).min(stops.len() - 2) as f32);
-    let c = |k: usize| (stops[i][k] * (1.0 - f) + stops[i + 1][k] * f) as u8;
-    [c(0), c(1), c(2)]
-}
-
-/// Depth colourised (near = red, far = blue, invalid = black).
-pub fn colourize_depth(depth: &Raster<f32>) -> Raster<[u8; 3]> {
-    let valid = depth.data.iter().copied().filter(|d| d.is_finite() && *d > 0.0);
-    let (lo, hi) = valid.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| (a.min(d), b.max(d)));
-    let span = (hi - lo).max(f32::MIN_POSITIVE);
-    depth.map(|&d| if d.is_finite() && d > 0.0 { ramp((hi - d) / span) } else { [0, 0, 0] })
 }
 
 /// Runs `pileseg demo`.
@@ -79,7 +56,7 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out).map_err(|e| pileseg::Error::io(&args.out, e))?;
     let out = |name: &str| args.out.join(name);
     pileseg::io::write_gray8(out("ir.png"), &scene.left)?;
-    pileseg::io::write_rgb8(out("depth.png"), &colourize_depth(&view.depth))?;
+    pileseg::io::write_rgb8(out("depth.png"), &pileseg::colour::depth_colours(&view.depth))?;
     pileseg::io::write_gray8(
         out("contours.png"),
         &seg.contour_probability().map(|&p| (p * 255.0).round() as u8),
