@@ -5,16 +5,9 @@ use crate::nn::tape::{Tape, Var};
 use crate::tensor::Tensor;
 use crate::Result;
 
-/// The logistic function `1 / (1 + e^−x)`, without overflow for any finite `x`.
-#[inline]
-pub fn sigmoid_f32(x: f32) -> f32 {
-    if x >= 0.0 {
-        1.0 / (1.0 + (-x).exp())
-    } else {
-        let e = x.exp();
-        e / (1.0 + e)
-    }
-}
+/// The logistic function `1 / (1 + e^−x)`, without overflow for any finite `x` (the
+/// tensor module's scalar kernel).
+pub use crate::tensor::sigmoid as sigmoid_f32;
 
 /// Multiplies `grad` by `[y > 0]` in place: the ReLU backward from its output `y`.
 pub fn relu_mask_in_place(grad: &mut [f32], y: &[f32]) {

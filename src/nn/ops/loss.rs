@@ -14,11 +14,9 @@ use crate::nn::tape::{Tape, Var};
 use crate::tensor::Tensor;
 use crate::{Error, Result};
 
-/// `softplus(x) = log(1 + eˣ)`, computed as `max(x, 0) + log1p(e^−|x|)`.
-#[inline]
-pub fn softplus_f32(x: f32) -> f32 {
-    x.max(0.0) + (-x.abs()).exp().ln_1p()
-}
+/// `softplus(x) = log(1 + eˣ)`, computed as `max(x, 0) + log1p(e^−|x|)` (the tensor
+/// module's scalar kernel).
+pub use crate::tensor::softplus as softplus_f32;
 
 /// Weights of the dual objective `L = l(λe, E, Ê) + Σ_s l(λm, M_s, M̂_s)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
