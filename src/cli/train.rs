@@ -6,7 +6,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use pileseg::model::synthetic::box_piles;
 use pileseg::model::{
-    ClickEncoding, FcnDol, FcnDolConfig, Phase, TrainEvent, TrainOptions, TrainScene, Trainer,
+    ClickEncoding, FcnDol, FcnDolConfig, LrScheduleKind, Phase, TrainEvent, TrainOptions, TrainScene, Trainer,
 };
 use pileseg::{Error, Result};
 use std::io::Write;
@@ -33,6 +33,9 @@ pub struct TrainArgs {
     /// Adam learning rate.
     #[arg(long, default_value_t = 1e-3)]
     lr: f32,
+    /// Learning-rate schedule: constant, or cosine (to lr/100 over all epochs).
+    #[arg(long, default_value = "constant")]
+    lr_schedule: LrScheduleKind,
     /// λe, the weight of contour pixels in the contour term (paper: 10).
     #[arg(long, default_value_t = 10.0)]
     lambda_contour: f32,
@@ -158,6 +161,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
             lambda_mask: args.lambda_mask,
             checkpoint_every: args.checkpoint_every,
             checkpoint: Some(checkpoint.clone()),
+            lr_schedule: args.lr_schedule,
             ..TrainOptions::default()
         };
         Trainer::new(model, options)?

@@ -9,13 +9,24 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum ClickEncoding {
     /// The paper's encoding: a copy of the normalised depth (and its validity) translated
-    /// so that the click is at the image centre, zero outside. The mask is predicted in
-    /// that click-centred frame and translated back.
+    /// so that the click is at the image centre, zero outside, plus a fixed centre-prior
+    /// channel (our addition, see [`super::encode`]). The mask is predicted in that
+    /// click-centred frame and translated back.
     Translated,
     /// A distance-map channel `max(0, 1 − d / r)` around the click (`r` =
     /// [`DISK_RADIUS_FRACTION`] of the image diagonal); the mask is predicted in the
     /// image frame.
     Disk,
+}
+
+impl ClickEncoding {
+    /// Input channels of the network under this encoding.
+    pub fn channels(self) -> usize {
+        match self {
+            ClickEncoding::Translated => 5,
+            ClickEncoding::Disk => 3,
+        }
+    }
 }
 
 /// Radius of the [`ClickEncoding::Disk`] distance map, as a fraction of the diagonal.
@@ -61,10 +72,7 @@ impl FcnDolConfig {
 
     /// Input channels: depth and validity, plus the click channels.
     pub fn in_channels(&self) -> usize {
-        match self.click {
-            ClickEncoding::Translated => 4,
-            ClickEncoding::Disk => 3,
-        }
+        self.click.channels()
     }
 
     /// The factor the working size must be a multiple of: `2^(levels − 1)`.

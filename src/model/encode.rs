@@ -8,8 +8,16 @@
 //!
 //! Channels: 0 normalised depth, 1 validity, then for [`ClickEncoding::Translated`]
 //! 2 and 3 the same two translated so that the click lands on the centre pixel
-//! `(W/2, H/2)` (0 where the shifted copy has no source), for [`ClickEncoding::Disk`]
-//! 2 the distance map `max(0, 1 − |p − click| / r)`.
+//! `(W/2, H/2)` (0 where the shifted copy has no source) and 4 the fixed centre prior
+//! `max(0, 1 − |p − centre| / r)`; for [`ClickEncoding::Disk`] 2 the distance map
+//! `max(0, 1 − |p − click| / r)`.
+//!
+//! The centre prior is our addition to the paper's encoding. The mask is predicted in the
+//! click-centred frame, so every output pixel must know where the centre is; a fully
+//! convolutional network only learns that from the zero padding, which our compact
+//! network (receptive field about 95 px at 160×120) does not see from the centre. The
+//! paper's VGG-16 (receptive field over 400 px) did. Without the prior the mask head
+//! learned nothing on real scenes in 25 minutes of training (docs/training.md).
 
 use super::config::{ClickEncoding, DISK_RADIUS_FRACTION};
 use crate::Raster;
@@ -98,18 +106,23 @@ pub fn encode_input(
     match encoding {
         ClickEncoding::Translated => {
             let shift = centre_shift(click, width, height);
-            let (plane2, plane3) = rest.split_at_mut(hw);
+            let (plane2, rest) = rest.split_at_mut(hw);
+            let (plane3, plane4) = rest.split_at_mut(hw);
             translate(plane0, width, height, shift, 0.0, plane2);
-            translate(plane1, width, height, shift, 0.0, &mut plane3[..hw]);
+            translate(plane1, width, height, shift, 0.0, plane3);
+            distance_map((width, height), (width / 2, height / 2), &mut plane4[..hw]);
         }
-        ClickEncoding::Disk => {
-            let r = DISK_RADIUS_FRACTION * ((width * width + height * height) as f32).sqrt();
-            let (cx, cy) = (click.0 as f32, click.1 as f32);
-            for (i, o) in rest[..hw].iter_mut().enumerate() {
-                let (x, y) = ((i % width) as f32, (i / width) as f32);
-                *o = (1.0 - ((x - cx).powi(2) + (y - cy).powi(2)).sqrt() / r).max(0.0);
-            }
-        }
+        ClickEncoding::Disk => distance_map((width, height), click, &mut rest[..hw]),
+    }
+}
+
+/// `out(p) = max(0, 1 − |p − centre| / r)`, `r` = [`DISK_RADIUS_FRACTION`] of the diagonal.
+fn distance_map((width, height): (usize, usize), centre: (usize, usize), out: &mut [f32]) {
+    let r = DISK_RADIUS_FRACTION * ((width * width + height * height) as f32).sqrt();
+    let (cx, cy) = (centre.0 as f32, centre.1 as f32);
+    for (i, o) in out.iter_mut().enumerate() {
+        let (x, y) = ((i % width) as f32, (i / width) as f32);
+        *o = (1.0 - ((x - cx).powi(2) + (y - cy).powi(2)).sqrt() / r).max(0.0);
     }
 }
 
@@ -152,13 +165,20 @@ mod tests {
     fn translated_copy_puts_the_click_at_the_centre() {
         let (w, h) = (8, 6);
         let depth: Vec<f32> = (0..w * h).map(|i| 1.0 + i as f32 * 0.01).collect();
-        let mut out = vec![0.0; 4 * w * h];
+        let mut out = vec![0.0; 5 * w * h];
         encode_input(&depth, (w, h), (1, 5), ClickEncoding::Translated, &mut Vec::new(), &mut out);
         let (plane0, plane2) = (&out[..w * h], &out[2 * w * h..3 * w * h]);
         assert_eq!(plane2[3 * w + 4], plane0[5 * w + 1]);
         // (0, 0) of the copy reads (−3, 2) of the original: outside, so 0 and invalid.
         assert_eq!(out[3 * w * h], 0.0);
         assert_eq!(out[3 * w * h + 3 * w + 4], 1.0);
+        // The centre prior: 1 at the centre, falling with distance, the same for any click.
+        let prior = &out[4 * w * h..];
+        assert_eq!(prior[3 * w + 4], 1.0);
+        assert!(prior[3 * w + 5] < 1.0 && prior[3 * w + 5] > prior[3 * w + 6]);
+        let mut other = vec![0.0; 5 * w * h];
+        encode_input(&depth, (w, h), (6, 0), ClickEncoding::Translated, &mut Vec::new(), &mut other);
+        assert_eq!(&other[4 * w * h..], prior);
     }
 
     #[test]

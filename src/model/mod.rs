@@ -22,5 +22,5 @@ pub use fcn_dol::FcnDol;
 pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
 pub use samples::{Augment, TrainScene};
 pub use segment::{depth_from_codes, segment, Segmenter, DEFAULT_THRESHOLD};
-pub use train::{EpochReport, Phase, TrainEvent, TrainOptions, TrainState, Trainer};
+pub use train::{EpochReport, LrScheduleKind, Phase, TrainEvent, TrainOptions, TrainState, Trainer};
 pub use validate::{iou, Validation};

@@ -144,10 +144,7 @@ pub fn encode_sample(
 ) {
     let (w, h) = scene.depth.size();
     let hw = w * h;
-    let channels = match encoding {
-        ClickEncoding::Translated => 4,
-        ClickEncoding::Disk => 3,
-    };
+    let channels = encoding.channels();
     let start = inputs.len();
     inputs.resize(start + channels * hw, 0.0);
     encode_input(&scene.depth.data, (w, h), click, encoding, &mut Vec::new(), &mut inputs[start..]);

@@ -15,7 +15,7 @@ use super::samples::{encode_sample, random_click, Augment, TrainScene};
 use super::validate::{validate, Validation};
 use super::FcnDol;
 use crate::nn::ops::weighted_logistic_channels;
-use crate::nn::optim::{clip_grad_norm, Adam, AdamConfig, Optimizer};
+use crate::nn::optim::{clip_grad_norm, Adam, AdamConfig, CosineLr, LrSchedule, Optimizer};
 use crate::nn::Tape;
 use crate::tensor::Tensor;
 use crate::{Error, Result};
@@ -73,6 +73,45 @@ pub struct TrainOptions {
     pub checkpoint_every: usize,
     /// Where checkpoints go (none if `None`).
     pub checkpoint: Option<PathBuf>,
+    /// How the learning rate changes over the run (absent in older checkpoints: constant).
+    #[serde(default)]
+    pub lr_schedule: LrScheduleKind,
+}
+
+/// The learning-rate schedule of a run, a function of the step within the whole run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LrScheduleKind {
+    /// `lr` throughout.
+    #[default]
+    Constant,
+    /// Cosine annealing from `lr` to `lr / 100` over all `epochs` (extending `epochs` on
+    /// resume stretches the rest of the curve).
+    Cosine,
+}
+
+impl std::str::FromStr for LrScheduleKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "constant" => Ok(LrScheduleKind::Constant),
+            "cosine" => Ok(LrScheduleKind::Cosine),
+            other => Err(Error::invalid("lr schedule", format!("`{other}` is not constant or cosine"))),
+        }
+    }
+}
+
+impl TrainOptions {
+    /// The learning rate of batch `batch` of epoch `epoch`, epochs having `batches` batches.
+    pub fn lr_at(&self, epoch: usize, batch: usize, batches: usize) -> f32 {
+        match self.lr_schedule {
+            LrScheduleKind::Constant => self.lr,
+            LrScheduleKind::Cosine => {
+                let schedule = CosineLr { base: self.lr, min: self.lr / 100.0, steps: self.epochs * batches };
+                schedule.lr_at(epoch * batches + batch)
+            }
+        }
+    }
 }
 
 impl Default for TrainOptions {
@@ -88,6 +127,7 @@ impl Default for TrainOptions {
             seeds_per_instance: 2,
             checkpoint_every: 50,
             checkpoint: None,
+            lr_schedule: LrScheduleKind::Constant,
         }
     }
 }
@@ -303,6 +343,7 @@ impl Trainer {
                 let b = self.state.batch;
                 let mut rng = StdRng::seed_from_u64(mix(self.state.options.seed, epoch as u64, b as u64));
                 let items = &order[b * batch..((b + 1) * batch).min(order.len())];
+                self.opt.set_lr(self.state.options.lr_at(epoch, b, batches));
                 if let Some(loss) = self.step(train, items, &mut rng)? {
                     self.state.epoch_loss.0 += loss as f64 * items.len() as f64;
                     self.state.epoch_loss.1 += items.len();
@@ -341,5 +382,23 @@ impl Trainer {
             self.checkpoint(on_event)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_schedule_anneals_over_the_whole_run() {
+        let o =
+            TrainOptions { lr: 1e-2, epochs: 4, lr_schedule: LrScheduleKind::Cosine, ..Default::default() };
+        assert_eq!(o.lr_at(0, 0, 10), 1e-2);
+        // Half way through the run (epoch 2 of 4): the midpoint of lr and lr / 100.
+        assert!((o.lr_at(2, 0, 10) - 0.5 * (1e-2 + 1e-4)).abs() < 1e-7);
+        assert!(o.lr_at(3, 9, 10) < 2e-4 && o.lr_at(3, 9, 10) >= 1e-4);
+        let constant = TrainOptions { lr_schedule: LrScheduleKind::Constant, ..o };
+        assert_eq!(constant.lr_at(3, 9, 10), 1e-2);
+        assert!("linear".parse::<LrScheduleKind>().is_err());
     }
 }

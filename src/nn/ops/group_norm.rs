@@ -9,9 +9,40 @@
 use crate::nn::tape::{Tape, Var};
 use crate::tensor::Tensor;
 use crate::{Error, Result};
+use rayon::prelude::*;
+
+/// Sums of `a` and of `a·b` (in f64 from 16 f32 lanes, which the compiler vectorizes).
+fn sums(a: &[f32], b: &[f32]) -> (f64, f64) {
+    let (mut s, mut p) = ([0.0f32; 16], [0.0f32; 16]);
+    let (ca, cb) = (a.chunks_exact(16), b.chunks_exact(16));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..16 {
+            s[k] += x[k];
+            p[k] += x[k] * y[k];
+        }
+    }
+    let tail: (f64, f64) =
+        ra.iter().zip(rb).fold((0.0, 0.0), |(s, p), (&x, &y)| (s + x as f64, p + (x * y) as f64));
+    (s.iter().map(|&v| v as f64).sum::<f64>() + tail.0, p.iter().map(|&v| v as f64).sum::<f64>() + tail.1)
+}
+
+/// `Σ (a − mean)²` in f64 from 16 f32 lanes.
+fn centred_squares(a: &[f32], mean: f32) -> f64 {
+    let mut s = [0.0f32; 16];
+    let chunks = a.chunks_exact(16);
+    let tail: f64 = chunks.remainder().iter().map(|&x| ((x - mean) * (x - mean)) as f64).sum();
+    for x in chunks {
+        for k in 0..16 {
+            s[k] += (x[k] - mean) * (x[k] - mean);
+        }
+    }
+    s.iter().map(|&v| v as f64).sum::<f64>() + tail
+}
 
 /// The forward on plain buffers (no tape): writes `y` into `out` (the input's length)
 /// and returns `(μ, 1/√(σ²+ε))` per sample and group. Shapes are the caller's to check.
+/// Parallel over samples × groups.
 pub fn group_norm_forward(
     input: &Tensor,
     gamma: &[f32],
@@ -21,23 +52,67 @@ pub fn group_norm_forward(
     out: &mut [f32],
 ) -> Vec<(f32, f32)> {
     let s = input.shape();
-    let (n, c, hw) = (s[0], s[1], s[2] * s[3]);
+    let (c, hw) = (s[1], s[2] * s[3]);
     let cg = c / groups;
     let m = cg * hw;
     debug_assert_eq!(out.len(), input.len());
-    let mut stats = Vec::with_capacity(n * groups);
-    for ng in 0..n * groups {
-        let block = &input.data()[ng * m..(ng + 1) * m];
-        let mean = block.iter().map(|&v| v as f64).sum::<f64>() / m as f64;
-        let var = block.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / m as f64;
-        let rstd = 1.0 / (var + eps as f64).sqrt();
-        stats.push((mean as f32, rstd as f32));
-        for (j, (&xv, o)) in block.iter().zip(&mut out[ng * m..(ng + 1) * m]).enumerate() {
-            let ch = (ng % groups) * cg + j / hw;
-            *o = gamma[ch] * (xv - mean as f32) * rstd as f32 + beta[ch];
+    if m == 0 {
+        return vec![(0.0, 1.0 / eps.sqrt()); s[0] * groups];
+    }
+    input
+        .data()
+        .par_chunks(m)
+        .zip(out.par_chunks_mut(m))
+        .enumerate()
+        .with_min_len(1)
+        .map(|(ng, (block, out))| {
+            let mean = (sums(block, block).0 / m as f64) as f32;
+            let var = block.chunks(hw).map(|plane| centred_squares(plane, mean)).sum::<f64>() / m as f64;
+            let rstd = (1.0 / (var + eps as f64).sqrt()) as f32;
+            for (j, (plane, o)) in block.chunks(hw).zip(out.chunks_mut(hw)).enumerate() {
+                let ch = (ng % groups) * cg + j;
+                let scale = gamma[ch] * rstd;
+                let shift = beta[ch] - mean * scale;
+                o.iter_mut().zip(plane).for_each(|(o, &x)| *o = x * scale + shift);
+            }
+            (mean, rstd)
+        })
+        .collect()
+}
+
+/// The backward of one sample-group block (`cg` planes of `hw`): writes `∂x` into `dx` and
+/// returns `(∂γ, ∂β)` of its channels.
+fn group_norm_block_backward(
+    x: &[f32],
+    gy: &[f32],
+    gamma: &[f32],
+    (mean, rstd): (f32, f32),
+    hw: usize,
+    dx: &mut [f32],
+) -> (Vec<f32>, Vec<f32>) {
+    let m = x.len() as f64;
+    let (mut dgamma, mut dbeta) = (Vec::with_capacity(gamma.len()), Vec::with_capacity(gamma.len()));
+    let (mut sum_d, mut sum_dxhat) = (0.0f64, 0.0f64);
+    for ((xp, gp), &g) in x.chunks(hw).zip(gy.chunks(hw)).zip(gamma) {
+        let (sg, sgx) = sums(gp, xp);
+        // Σ ∂y·x̂ = rstd · (Σ ∂y·x − μ Σ ∂y).
+        let dg = rstd as f64 * (sgx - mean as f64 * sg);
+        dbeta.push(sg as f32);
+        dgamma.push(dg as f32);
+        sum_d += g as f64 * sg;
+        sum_dxhat += g as f64 * dg;
+    }
+    let (mean_d, mean_dxhat) = ((sum_d / m) as f32, (sum_dxhat / m) as f32);
+    // ∂x = (γ ∂y − mean_d − x̂ mean_dxhat) · rstd = a ∂y + b x + k.
+    let b = -mean_dxhat * rstd * rstd;
+    let k = (mean * mean_dxhat * rstd - mean_d) * rstd;
+    for (((xp, gp), o), &g) in x.chunks(hw).zip(gy.chunks(hw)).zip(dx.chunks_mut(hw)).zip(gamma) {
+        let a = g * rstd;
+        for ((o, &xv), &gv) in o.iter_mut().zip(xp).zip(gp) {
+            *o = a * gv + b * xv + k;
         }
     }
-    stats
+    (dgamma, dbeta)
 }
 
 /// Normalizes `[N, C, H, W]` input over `groups` groups of channels; `gamma`, `beta`: `[C]`.
@@ -68,25 +143,22 @@ pub fn group_norm(
     Ok(tape.record(&[x, gamma, beta], out, move |v, g, sink| {
         let (input, gv) = (v.get(x).data(), v.get(gamma).data());
         let mut dx = vec![0.0f32; input.len()];
+        let partials: Vec<(Vec<f32>, Vec<f32>)> = input
+            .par_chunks(m.max(1))
+            .zip(g.data().par_chunks(m.max(1)))
+            .zip(dx.par_chunks_mut(m.max(1)))
+            .enumerate()
+            .with_min_len(1)
+            .map(|(ng, ((xb, gb), db))| {
+                let ch = (ng % groups) * cg;
+                group_norm_block_backward(xb, gb, &gv[ch..ch + cg], stats[ng], hw, db)
+            })
+            .collect();
         let (mut dgamma, mut dbeta) = (vec![0.0f32; c], vec![0.0f32; c]);
-        for (ng, &(mean, rstd)) in stats.iter().enumerate() {
-            let range = ng * m..(ng + 1) * m;
-            let (xb, gb) = (&input[range.clone()], &g.data()[range.clone()]);
-            let channel = |j: usize| (ng % groups) * cg + j / hw;
-            let (mut mean_d, mut mean_dxhat) = (0.0f64, 0.0f64);
-            for (j, (&xv, &gy)) in xb.iter().zip(gb).enumerate() {
-                let xhat = (xv - mean) * rstd;
-                let d = gy * gv[channel(j)];
-                mean_d += d as f64;
-                mean_dxhat += (d * xhat) as f64;
-                dgamma[channel(j)] += gy * xhat;
-                dbeta[channel(j)] += gy;
-            }
-            let (mean_d, mean_dxhat) = ((mean_d / m as f64) as f32, (mean_dxhat / m as f64) as f32);
-            for (j, ((&xv, &gy), o)) in xb.iter().zip(gb).zip(&mut dx[range.clone()]).enumerate() {
-                let xhat = (xv - mean) * rstd;
-                *o = (gy * gv[channel(j)] - mean_d - xhat * mean_dxhat) * rstd;
-            }
+        for (ng, (pg, pb)) in partials.iter().enumerate() {
+            let ch = (ng % groups) * cg;
+            dgamma[ch..ch + cg].iter_mut().zip(pg).for_each(|(d, &v)| *d += v);
+            dbeta[ch..ch + cg].iter_mut().zip(pb).for_each(|(d, &v)| *d += v);
         }
         if sink.needs(x) {
             sink.add(x, Tensor::from_vec(&s, dx)?);
