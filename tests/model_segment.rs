@@ -87,9 +87,10 @@ fn taped_and_tape_free_forwards_agree() {
     for blocks in [1, 2] {
         let config = FcnDolConfig { blocks, ..FcnDolConfig::tiny() };
         let model = FcnDol::new(&config, 4).unwrap();
-        let n = 2 * 4 * 16 * 24;
+        let c = config.in_channels();
+        let n = 2 * c * 16 * 24;
         let data: Vec<f32> = (0..n).map(|i| ((i * 7919) % 101) as f32 / 50.0 - 1.0).collect();
-        let x = Tensor::from_vec(&[2, 4, 16, 24], data).unwrap();
+        let x = Tensor::from_vec(&[2, c, 16, 24], data).unwrap();
         let taped = {
             let mut tape = Tape::new(&model.store);
             let v = tape.input_ref(&x);

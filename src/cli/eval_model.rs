@@ -4,7 +4,7 @@ use super::Global;
 use clap::Args;
 use indicatif::ProgressBar;
 use pileseg::model::{Evaluation, FcnDol, SeedProtocol, Segmenter, TrainScene};
-use pileseg::Result;
+use pileseg::{Error, Result};
 use std::path::PathBuf;
 
 /// Arguments of `pileseg eval model`.
@@ -22,6 +22,9 @@ pub struct EvalModelArgs {
     /// Score at most this many scenes.
     #[arg(long)]
     max_scenes: Option<usize>,
+    /// Mask probability threshold of the proposals.
+    #[arg(long, default_value_t = pileseg::model::DEFAULT_THRESHOLD)]
+    threshold: f32,
     /// The report.
     #[arg(long)]
     json: PathBuf,
@@ -31,7 +34,11 @@ pub struct EvalModelArgs {
 pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     let mut dirs = super::train::scene_dirs(&args.data)?;
     dirs.truncate(args.max_scenes.unwrap_or(usize::MAX));
+    if !(0.0..=1.0).contains(&args.threshold) {
+        return Err(Error::invalid("--threshold", format!("{} is not in [0, 1]", args.threshold)));
+    }
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
+    seg.threshold = args.threshold;
     let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
     let mut evaluation = Evaluation::default();
     for dir in &dirs {

@@ -172,13 +172,27 @@ mod tests {
         // (0, 0) of the copy reads (−3, 2) of the original: outside, so 0 and invalid.
         assert_eq!(out[3 * w * h], 0.0);
         assert_eq!(out[3 * w * h + 3 * w + 4], 1.0);
-        // The centre prior: 1 at the centre, falling with distance, the same for any click.
-        let prior = &out[4 * w * h..];
-        assert_eq!(prior[3 * w + 4], 1.0);
-        assert!(prior[3 * w + 5] < 1.0 && prior[3 * w + 5] > prior[3 * w + 6]);
-        let mut other = vec![0.0; 5 * w * h];
-        encode_input(&depth, (w, h), (6, 0), ClickEncoding::Translated, &mut Vec::new(), &mut other);
-        assert_eq!(&other[4 * w * h..], prior);
+    }
+
+    #[test]
+    fn centre_prior_is_the_same_for_every_click() {
+        // 40×30: diagonal 50, so the prior's radius is 5 px.
+        let (w, h) = (40, 30);
+        let depth: Vec<f32> = (0..w * h).map(|i| 1.0 + i as f32 * 0.001).collect();
+        let prior_of = |click| {
+            let mut out = vec![0.0; 5 * w * h];
+            encode_input(&depth, (w, h), click, ClickEncoding::Translated, &mut Vec::new(), &mut out);
+            out[4 * w * h..].to_vec()
+        };
+        let prior = prior_of((3, 7));
+        let centre = 15 * w + 20;
+        assert_eq!(prior[centre], 1.0);
+        assert!(
+            (prior[centre + 1] - 0.8).abs() < 1e-6
+                && (prior[centre + w + 2] - (1.0 - 5f32.sqrt() / 5.0)).abs() < 1e-6
+        );
+        assert_eq!(prior[centre + 5], 0.0);
+        assert_eq!(prior_of((39, 0)), prior);
     }
 
     #[test]

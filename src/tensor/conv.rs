@@ -329,7 +329,7 @@ fn backward_with(
     });
     let mut grad_weight = Tensor::zeros(weight.shape());
     if s.batch > 0 {
-        let mut dwt = vec![0.0f32; dw_len];
+        let mut dwt = crate::tensor::recycle::zeroed(dw_len);
         sum_partials(ws, chunks, scratch, dw_len, &mut dwt);
         transpose_into(&dwt, g.rows(), s.cout, grad_weight.data_mut());
     }

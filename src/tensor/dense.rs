@@ -1,13 +1,32 @@
 //! [`Tensor`]: an owned, contiguous, row-major `f32` buffer with a shape.
 
+use super::recycle;
 use crate::{Error, Result};
 
 /// An owned `f32` tensor: contiguous row-major data and a shape of any rank.
 /// Images and feature maps are NCHW: `[batch, channels, height, width]`.
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Large buffers are recycled: a dropped tensor hands its buffer to
+/// [`crate::tensor::recycle`], and [`Tensor::zeros`], [`Tensor::full`] and `clone` take
+/// from there first.
+#[derive(Debug, PartialEq)]
 pub struct Tensor {
     shape: Vec<usize>,
     data: Vec<f32>,
+}
+
+impl Drop for Tensor {
+    fn drop(&mut self) {
+        recycle::recycle(std::mem::take(&mut self.data));
+    }
+}
+
+impl Clone for Tensor {
+    fn clone(&self) -> Self {
+        let mut data = recycle::with_capacity(self.data.len());
+        data.extend_from_slice(&self.data);
+        Tensor { shape: self.shape.clone(), data }
+    }
 }
 
 impl Tensor {
@@ -22,12 +41,15 @@ impl Tensor {
 
     /// A tensor of zeros.
     pub fn zeros(shape: &[usize]) -> Self {
-        Tensor::full(shape, 0.0)
+        Tensor { shape: shape.to_vec(), data: recycle::zeroed(shape.iter().product()) }
     }
 
     /// A tensor filled with `value`.
     pub fn full(shape: &[usize], value: f32) -> Self {
-        Tensor { shape: shape.to_vec(), data: vec![value; shape.iter().product()] }
+        let n = shape.iter().product();
+        let mut data = recycle::with_capacity(n);
+        data.resize(n, value);
+        Tensor { shape: shape.to_vec(), data }
     }
 
     /// A rank-0 tensor (a scalar).
@@ -72,17 +94,19 @@ impl Tensor {
     }
 
     /// Consumes the tensor, returning its elements.
-    pub fn into_vec(self) -> Vec<f32> {
-        self.data
+    pub fn into_vec(mut self) -> Vec<f32> {
+        std::mem::take(&mut self.data)
     }
 
     /// The same data with another shape of equal element count (no copy).
-    pub fn reshape(self, shape: &[usize]) -> Result<Self> {
+    pub fn reshape(mut self, shape: &[usize]) -> Result<Self> {
         let n: usize = shape.iter().product();
         if n != self.data.len() {
             return Err(Error::shape("reshape", format!("{:?} to {:?}", self.shape, shape)));
         }
-        Ok(Tensor { shape: shape.to_vec(), data: self.data })
+        self.shape.clear();
+        self.shape.extend_from_slice(shape);
+        Ok(self)
     }
 
     /// A borrowed view of the shape and data (no copy).
@@ -122,7 +146,9 @@ pub struct TensorView<'a> {
 impl TensorView<'_> {
     /// Copies the view into an owned tensor.
     pub fn to_tensor(&self) -> Tensor {
-        Tensor { shape: self.shape.to_vec(), data: self.data.to_vec() }
+        let mut data = recycle::with_capacity(self.data.len());
+        data.extend_from_slice(self.data);
+        Tensor { shape: self.shape.to_vec(), data }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::Tensor;
+use super::{recycle, Tensor};
 use crate::{Error, Result};
 
 /// Above this many elements, element-wise maps run on the rayon pool.
@@ -39,15 +39,10 @@ fn zip_broadcast(
     op: &'static str,
     a: &Tensor,
     b: &Tensor,
-    f: impl Fn(f32, f32) -> f32 + Sync,
+    f: impl Fn(f32, f32) -> f32 + Sync + Send,
 ) -> Result<Tensor> {
     if a.shape() == b.shape() {
-        let data = if a.len() >= PAR_MIN {
-            a.data().par_iter().zip(b.data()).map(|(&x, &y)| f(x, y)).collect()
-        } else {
-            a.data().iter().zip(b.data()).map(|(&x, &y)| f(x, y)).collect()
-        };
-        return Tensor::from_vec(a.shape(), data);
+        return Ok(a.zip_map(b, f));
     }
     let shape = broadcast_shape(op, a.shape(), b.shape())?;
     let (sa, sb) = (broadcast_strides(a.shape(), &shape), broadcast_strides(b.shape(), &shape));
@@ -83,12 +78,34 @@ fn zip_broadcast(
 impl Tensor {
     /// A new tensor with `f` applied to every element.
     pub fn map(&self, f: impl Fn(f32) -> f32 + Sync + Send) -> Tensor {
-        let data = if self.len() >= PAR_MIN {
-            self.data().par_iter().map(|&v| f(v)).collect()
+        let mut data = recycle::with_capacity(self.len());
+        if self.len() >= PAR_MIN {
+            data.par_extend(self.data().par_iter().map(|&v| f(v)));
         } else {
-            self.data().iter().map(|&v| f(v)).collect()
-        };
+            data.extend(self.data().iter().map(|&v| f(v)));
+        }
         Tensor::from_vec(self.shape(), data).expect("map keeps the element count")
+    }
+
+    /// `f(self, other)` element by element, in `self`'s shape. The caller guarantees
+    /// equal lengths (shorter `other` truncates).
+    pub(crate) fn zip_map(&self, other: &Tensor, f: impl Fn(f32, f32) -> f32 + Sync + Send) -> Tensor {
+        let mut data = recycle::with_capacity(self.len());
+        if self.len() >= PAR_MIN {
+            data.par_extend(self.data().par_iter().zip(other.data()).map(|(&x, &y)| f(x, y)));
+        } else {
+            data.extend(self.data().iter().zip(other.data()).map(|(&x, &y)| f(x, y)));
+        }
+        Tensor::from_vec(self.shape(), data).expect("equal lengths")
+    }
+
+    /// `self ← f(self, other)` element by element (equal lengths; shorter `other` stops early).
+    pub(crate) fn zip_map_inplace(&mut self, other: &[f32], f: impl Fn(f32, f32) -> f32 + Sync + Send) {
+        if self.len() >= PAR_MIN {
+            self.data_mut().par_iter_mut().zip(other).for_each(|(v, &y)| *v = f(*v, y));
+        } else {
+            self.data_mut().iter_mut().zip(other).for_each(|(v, &y)| *v = f(*v, y));
+        }
     }
 
     /// Applies `f` to every element in place.

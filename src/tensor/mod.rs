@@ -10,6 +10,7 @@ mod elementwise;
 mod gemm;
 mod im2col;
 mod pool;
+pub mod recycle;
 mod reduce;
 mod upsample;
 mod winograd;

@@ -47,6 +47,9 @@ pub fn max_pool2d_into(
     let planes = input.data().par_chunks(h * w);
     let outs = out.data_mut().par_chunks_mut(ho * wo).zip(indices.par_chunks_mut(ho * wo));
     planes.zip(outs).for_each(|(plane, (o, idx))| {
+        if kernel == 2 && stride == 2 {
+            return pool_2x2(plane, w, (ho, wo), o, idx);
+        }
         for oy in 0..ho {
             for ox in 0..wo {
                 let (mut best, mut arg) = (f32::NEG_INFINITY, oy * stride * w + ox * stride);
@@ -65,6 +68,29 @@ pub fn max_pool2d_into(
         }
     });
     Ok(())
+}
+
+/// The 2×2 stride-2 window of [`max_pool2d_into`] on one plane, unrolled: the same
+/// comparisons in the same order as the general loop (row by row, first maximum wins, a NaN
+/// wins and the last NaN is kept).
+fn pool_2x2(plane: &[f32], w: usize, (ho, wo): (usize, usize), o: &mut [f32], idx: &mut [u32]) {
+    for oy in 0..ho {
+        let (r0, r1) = (2 * oy * w, (2 * oy + 1) * w);
+        let (top, bottom) = (&plane[r0..r0 + 2 * wo], &plane[r1..r1 + 2 * wo]);
+        let (orow, irow) = (&mut o[oy * wo..(oy + 1) * wo], &mut idx[oy * wo..(oy + 1) * wo]);
+        for (ox, (ov, iv)) in orow.iter_mut().zip(irow.iter_mut()).enumerate() {
+            let x = 2 * ox;
+            let (mut best, mut arg) = (top[x], r0 + x);
+            for (v, at) in [(top[x + 1], r0 + x + 1), (bottom[x], r1 + x), (bottom[x + 1], r1 + x + 1)] {
+                if v > best || v.is_nan() {
+                    best = v;
+                    arg = at;
+                }
+            }
+            *ov = best;
+            *iv = arg as u32;
+        }
+    }
 }
 
 fn check_indices(op: &'static str, t: &Tensor, indices: &[u32], plane_out: usize) -> Result<[usize; 4]> {

@@ -98,7 +98,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         }
     });
-    let mut total = vec![0.0f32; du_len];
+    let mut total = crate::tensor::recycle::zeroed(du_len);
     for b in &bufs[..groups] {
         total.iter_mut().zip(&b[..du_len]).for_each(|(t, v)| *t += v);
     }

@@ -2,7 +2,6 @@
 //! saved output: relu′ = [y > 0], σ′ = y (1 − y).
 
 use crate::nn::tape::{Tape, Var};
-use crate::tensor::Tensor;
 use crate::Result;
 
 /// The logistic function `1 / (1 + e^−x)`, without overflow for any finite `x` (the
@@ -18,11 +17,15 @@ pub fn relu_mask_in_place(grad: &mut [f32], y: &[f32]) {
     });
 }
 
-fn unary(tape: &mut Tape<'_>, a: Var, f: impl Fn(f32) -> f32, df_from_y: fn(f32, f32) -> f32) -> Result<Var> {
-    let x = tape.value(a);
-    let out = Tensor::from_vec(x.shape(), x.data().iter().map(|&v| f(v)).collect())?;
+fn unary(
+    tape: &mut Tape<'_>,
+    a: Var,
+    f: impl Fn(f32) -> f32 + Sync + Send,
+    df_from_y: fn(f32, f32) -> f32,
+) -> Result<Var> {
+    let out = tape.value(a).map(f);
     Ok(tape.record(&[a], out, move |v, mut g, sink| {
-        g.data_mut().iter_mut().zip(v.output().data()).for_each(|(g, &y)| *g = df_from_y(*g, y));
+        g.zip_map_inplace(v.output().data(), df_from_y);
         sink.add(a, g);
         Ok(())
     }))

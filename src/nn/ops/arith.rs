@@ -13,9 +13,8 @@ fn same_shape(op: &'static str, tape: &Tape<'_>, a: Var, b: Var) -> Result<()> {
     Ok(())
 }
 
-fn map2(a: &Tensor, b: &Tensor, f: impl Fn(f32, f32) -> f32) -> Tensor {
-    let data = a.data().iter().zip(b.data()).map(|(&x, &y)| f(x, y)).collect();
-    Tensor::from_vec(a.shape(), data).expect("same length")
+fn map2(a: &Tensor, b: &Tensor, f: impl Fn(f32, f32) -> f32 + Sync + Send) -> Tensor {
+    a.zip_map(b, f)
 }
 
 /// `a + b`, same shapes (a residual connection). ∂/∂a = ∂/∂b = upstream.

@@ -78,7 +78,7 @@ pub fn weighted_logistic_channels(
     let [n, c, h, w] = check(x, targets, lambdas, valid)?;
     let hw = h * w;
     let mut total = 0.0f64;
-    let mut grad = vec![0.0f32; x.len()];
+    let mut grad = crate::tensor::recycle::zeroed(x.len());
     let inv_n = 1.0 / n as f32;
     for plane in 0..n * c {
         let lambda = lambdas[plane % c];

@@ -1,0 +1,40 @@
+#!/bin/sh
+# The ablation of docs/training.md on real generated scenes: same data, budget and seed for
+# every variant (from scratch, no contour phase), each scored on the held-out multi-object
+# set at mask threshold THR (default 0.5: after a short budget the mask head ranks pixels
+# well but is under-confident, so at the paper's 0.8 every variant scores 0). Re-running
+# skips finished variants (and resumes a killed one from its checkpoint).
+# Usage: sh tools/ablation_real.sh PILESEG TRAIN_DATA TEST_DATA OUT_DIR [SCENES] [EPOCHS] [THREADS]
+set -e
+P=$1; D=$2; T=$3; O=$4; N=${5:-60}; E=${6:-6}; TH=${7:-1}
+mkdir -p $O
+export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=268435456
+run() {
+  name=$1; shift
+  if [ ! -f $O/$name.json ]; then
+    if [ -f $O/$name.ckpt.safetensors ]; then RES=--resume; else RES=; fi
+    $P --quiet train --threads $TH --data $D --max-scenes $N --val-fraction 0.1 --epochs $E --lr 3e-3 \
+       --lr-schedule cosine --batch 4 --seed 1 --checkpoint-every 20 --checkpoint $O/$name.ckpt.safetensors \
+       --log $O/$name.log.jsonl --out $O/$name.safetensors $RES "$@"
+    $P --quiet eval model --threads $TH --threshold ${THR:-0.5} --model $O/$name.safetensors --data $T --json $O/$name.json.tmp
+    mv $O/$name.json.tmp $O/$name.json
+  fi
+}
+run dual_l1_translated --phase dual --lambda-contour 1 --click translated
+run mask_translated --phase mask --click translated
+run dual_l1_disk --phase dual --lambda-contour 1 --click disk
+run mask_disk --phase mask --click disk
+run dual_l10_translated --phase dual --lambda-contour 10 --click translated
+python3 - "$O" <<'PY'
+import json, os, sys
+o = sys.argv[1]
+print("| variant | matched / GT | avg best IoU (matched) | boundary precision | contour ODS F |")
+print("| --- | --- | --- | --- | --- |")
+for name in ["dual_l1_translated", "mask_translated", "dual_l1_disk", "mask_disk", "dual_l10_translated"]:
+    p = os.path.join(o, name + ".json")
+    if not os.path.exists(p):
+        continue
+    r = json.load(open(p))
+    i, c = r["instances"], r["contours"]["ods"]
+    print(f"| {name} | {i['matched']} / {i['gt_instances']} | {i['avg_best_iou']:.3f} | {i['boundary_precision']:.3f} | {c['f']:.3f} |")
+PY
