@@ -16,5 +16,5 @@ if [ ! -f $R/contours.safetensors ]; then
      --checkpoint $R/contours.ckpt.safetensors --log $R/contours.log.jsonl --out $R/contours.safetensors $RES
 fi
 if [ -f $R/dual.ckpt.safetensors ]; then RES=--resume; else RES="--init $R/contours.safetensors"; fi
-$P --quiet train $COMMON --phase dual --lambda-contour 1 --epochs 28 \
+$P --quiet train $COMMON --phase dual --lambda-contour 1 --epochs 24 \
    --checkpoint $R/dual.ckpt.safetensors --log $R/dual.log.jsonl --out $R/dual.safetensors $RES

@@ -141,8 +141,7 @@ mod spatial {
             let pooled = tape.value(y).clone();
             check_gradients(&mut store, &[random(pooled.shape(), -1.0, 1.0, seed + 4)], 10, &|t, v| ops::max_unpool2d(t, v[0], &indices));
             // pool then unpool keeps each window's maximum at its place and zeros elsewhere
-            // (windows that do not overlap: with overlap, duplicates add up in the kernel)
-            prop_assume!(stride >= k);
+            // (a maximum picked by several overlapping windows is placed once)
             let unpooled = ops::max_unpool2d(&mut tape, y, &indices).unwrap();
             let (plane_in, plane_out) = (x.shape()[2] * x.shape()[3], pooled.shape()[2] * pooled.shape()[3]);
             let at: std::collections::HashSet<usize> =

@@ -104,6 +104,18 @@ fn pool_backward_and_unpool_route_to_the_argmax() {
     assert!(max_pool2d_backward(&up, &idx[1..], x.shape()).is_err());
     assert!(max_pool2d_backward(&up, &idx, &[2, 3, 6]).is_err());
     assert!(max_unpool2d(&y, &idx, (2, 2)).is_err());
+    // Overlapping windows (3×3, stride 1) that all pick the same maximum: unpooling
+    // assigns it once, as PyTorch does, while the backward adds one gradient per window.
+    let mut peak = vec![0.0f32; 25];
+    peak[12] = 5.0;
+    let peak = Tensor::from_vec(&[1, 1, 5, 5], peak).unwrap();
+    let (y, idx) = max_pool2d(&peak, 3, 1).unwrap();
+    assert!(idx.iter().all(|&i| i == 12));
+    let un = max_unpool2d(&y, &idx, (5, 5)).unwrap();
+    assert_eq!(un.data()[12], 5.0);
+    assert_eq!(un.data().iter().sum::<f32>(), 5.0);
+    let g = max_pool2d_backward(&Tensor::full(y.shape(), 1.0), &idx, peak.shape()).unwrap();
+    assert_eq!(g.data()[12], 9.0);
     assert!(max_pool2d(&x, 7, 1).is_err());
     assert!(max_pool2d(&random(&[6, 8], 1), 2, 2).is_err());
 }

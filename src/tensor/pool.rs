@@ -104,13 +104,25 @@ fn check_indices(op: &'static str, t: &Tensor, indices: &[u32], plane_out: usize
     Ok(dims)
 }
 
-/// Scatters `values` (planes of `plane_in`) to `indices` inside planes of `plane_out`,
-/// adding on collisions.
-fn scatter(values: &[f32], indices: &[u32], plane_in: usize, out: &mut [f32], plane_out: usize) {
+/// Per plane, `out[indices[i]] += values[i]` (`accumulate`, a gradient) or `= values[i]`
+/// (unpooling, as PyTorch's `max_unpool2d`: a position picked by several overlapping
+/// windows holds the value once).
+fn scatter(
+    values: &[f32],
+    indices: &[u32],
+    plane_in: usize,
+    out: &mut [f32],
+    plane_out: usize,
+    accumulate: bool,
+) {
     let src = values.par_chunks(plane_in).zip(indices.par_chunks(plane_in));
     out.par_chunks_mut(plane_out).zip(src).for_each(|(o, (v, idx))| {
         for (&v, &i) in v.iter().zip(idx) {
-            o[i as usize] += v;
+            if accumulate {
+                o[i as usize] += v;
+            } else {
+                o[i as usize] = v;
+            }
         }
     });
 }
@@ -131,7 +143,7 @@ pub fn max_pool2d_backward(grad_output: &Tensor, indices: &[u32], input_shape: &
     }
     let mut grad = Tensor::zeros(input_shape);
     if !grad.is_empty() && gh * gw > 0 {
-        scatter(grad_output.data(), indices, gh * gw, grad.data_mut(), h * w);
+        scatter(grad_output.data(), indices, gh * gw, grad.data_mut(), h * w, true);
     }
     Ok(grad)
 }
@@ -144,7 +156,7 @@ pub fn max_unpool2d(input: &Tensor, indices: &[u32], output_hw: (usize, usize)) 
     let [n, c, h, w] = check_indices(OP, input, indices, plane_out)?;
     let mut out = Tensor::zeros(&[n, c, output_hw.0, output_hw.1]);
     if !out.is_empty() && h * w > 0 {
-        scatter(input.data(), indices, h * w, out.data_mut(), plane_out);
+        scatter(input.data(), indices, h * w, out.data_mut(), plane_out, false);
     }
     Ok(out)
 }

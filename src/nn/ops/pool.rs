@@ -52,9 +52,20 @@ pub fn max_unpool2d(tape: &mut Tape<'_>, x: Var, pool: &PoolIndices) -> Result<V
     let out = tensor::max_unpool2d(tape.value(x), &pool.indices, (s[2], s[3]))?;
     let (indices, plane_in, plane_out) = (pool.indices.clone(), h * w, s[2] * s[3]);
     Ok(tape.record(&[x], out, move |_, g, sink| {
-        // ∂x[i] = ∂y[plane(i), indices[i]]
-        let data =
-            (0..indices.len()).map(|i| g.data()[(i / plane_in) * plane_out + indices[i] as usize]).collect();
+        // ∂x[i] = ∂y[plane(i), indices[i]] for the value the forward kept there: the last
+        // of its plane written to that index (overlapping windows can pick one position
+        // several times); the others did not reach the output.
+        let mut data = vec![0.0f32; indices.len()];
+        let mut taken = vec![false; plane_out];
+        for (p, (d, idx)) in data.chunks_mut(plane_in).zip(indices.chunks(plane_in)).enumerate() {
+            taken.fill(false);
+            let gp = &g.data()[p * plane_out..(p + 1) * plane_out];
+            for (d, &j) in d.iter_mut().zip(idx).rev() {
+                if !std::mem::replace(&mut taken[j as usize], true) {
+                    *d = gp[j as usize];
+                }
+            }
+        }
         sink.add(x, Tensor::from_vec(&[n, c, h, w], data)?);
         Ok(())
     }))
