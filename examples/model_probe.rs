@@ -3,10 +3,14 @@
 //! IoU at thresholds 0.3, 0.5 and 0.8. Tells an under-confident head (good ranking, nothing
 //! above 0.8) from one that has not learned the clicked object.
 //!
-//! `cargo run --release --example model_probe -- MODEL.safetensors DATASET [SCENES]`
+//! `cargo run --release --example model_probe -- MODEL.safetensors DATASET [SCENES] [PICTURES_DIR]`
+//!
+//! With `PICTURES_DIR`, each click also gets `click_K.png`: depth colours with the true
+//! mask's pixels tinted, the click in white, and the mask probability beside it.
 
 use pileseg::data::read_scene;
 use pileseg::model::{iou, FcnDol, Segmenter, TrainScene};
+use pileseg::Raster;
 
 fn main() -> pileseg::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -22,6 +26,10 @@ fn main() -> pileseg::Result<()> {
         .filter(|p| p.join("scene.json").exists())
         .collect();
     dirs.sort();
+    let pictures = args.get(4).map(std::path::PathBuf::from);
+    if let Some(dir) = &pictures {
+        std::fs::create_dir_all(dir).map_err(|e| pileseg::Error::io(dir, e))?;
+    }
     let mut seg = Segmenter::new(model);
     let thresholds = [0.3f32, 0.5, 0.8];
     let (mut inside, mut outside, mut ious, mut n) = (0.0, 0.0, [0.0; 3], 0usize);
@@ -45,6 +53,23 @@ fn main() -> pileseg::Result<()> {
             outside += so / no.max(1) as f64;
             for (k, &t) in thresholds.iter().enumerate() {
                 ious[k] += iou(&p.map(|&v| u8::from(v >= t)), &gt);
+            }
+            if let Some(dir) = &pictures {
+                let colours = pileseg::colour::depth_colours(&scene.depth);
+                let (w, h) = (p.width, p.height);
+                let mut pic = Raster { width: 2 * w, height: h, data: vec![[0u8; 3]; 2 * w * h] };
+                for y in 0..h {
+                    for x in 0..w {
+                        let i = y * w + x;
+                        let c = colours.data[i];
+                        let tinted = if gt.data[i] != 0 { [c[0] / 2 + 127, c[1] / 2, c[2] / 2] } else { c };
+                        pic.data[y * 2 * w + x] = if (x, y) == click { [255; 3] } else { tinted };
+                        let v = (p.data[i] * 255.0) as u8;
+                        pic.data[y * 2 * w + w + x] =
+                            if gt.data[i] != 0 { [v, v, v.saturating_add(60)] } else { [v; 3] };
+                    }
+                }
+                pileseg::io::write_rgb8(dir.join(format!("click_{n}.png")), &pic)?;
             }
             n += 1;
         }

@@ -81,6 +81,14 @@ fn below_half_is_not_matched_and_empty_sets_score_zero() {
     assert!(none.instances.iter().all(|s| s.best_proposal.is_none() && !s.matched));
     let s = summarize_instances(&[scores, none]);
     assert_eq!((s.avg_best_iou, s.boundary_precision, s.matched, s.gt_instances), (0.0, 0.0, 0, 4));
+    // Over all GT instances, unmatched ones count with their best IoU: 400/1400 once.
+    assert!((s.avg_best_iou_all - 400.0 / 1400.0 / 4.0).abs() < 1e-12);
+    // With object 2 found exactly: matched-only mean 1, all-instances mean (1 + 2/7) / 2.
+    let exact2 = rect(100, 60, 55, 10, 90, 50);
+    let both = score_instances(&labels, &[1, 2], &[rect(100, 60, 10, 10, 20, 50), exact2], 0.0075).unwrap();
+    let s = summarize_instances(&[both]);
+    assert_eq!((s.avg_best_iou, s.matched), (1.0, 1));
+    assert!((s.avg_best_iou_all - (1.0 + 400.0 / 1400.0) / 2.0).abs() < 1e-12);
     assert_eq!(summarize_instances(&[]).gt_instances, 0);
 }
 

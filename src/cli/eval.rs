@@ -141,8 +141,8 @@ fn run_instances(a: InstancesArgs, global: &Global) -> pileseg::Result<()> {
     let s = evaluation.summary;
     if !global.quiet {
         eprintln!(
-            "avg best IoU {:.4}  boundary precision {:.4}  matched {}/{} instances",
-            s.avg_best_iou, s.boundary_precision, s.matched, s.gt_instances
+            "avg best IoU {:.4}  boundary precision {:.4}  matched {}/{} instances  (best IoU over all {:.4})",
+            s.avg_best_iou, s.boundary_precision, s.matched, s.gt_instances, s.avg_best_iou_all
         );
     }
     Ok(())

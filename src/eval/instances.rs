@@ -41,6 +41,10 @@ pub struct InstanceSummary {
     pub matched: usize,
     /// Number of scored GT instances.
     pub gt_instances: usize,
+    /// Mean best IoU over every GT instance, matched or not (0 if none): read with
+    /// `avg_best_iou`, which only averages the matched ones. Not in DESIGN.md's keys.
+    #[serde(default)]
+    pub avg_best_iou_all: f64,
 }
 
 /// The nonzero labels present in a label map, increasing.
@@ -162,5 +166,6 @@ pub fn summarize_instances(images: &[ImageInstances]) -> InstanceSummary {
         boundary_precision: mean(matched.iter().map(|s| s.boundary_precision.unwrap_or(0.0)).collect()),
         matched: matched.len(),
         gt_instances,
+        avg_best_iou_all: mean(images.iter().flat_map(|im| &im.instances).map(|s| s.best_iou).collect()),
     }
 }

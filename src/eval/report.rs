@@ -57,6 +57,8 @@ pub struct InstanceReport {
     pub matched: usize,
     /// GT instances.
     pub gt_instances: usize,
+    /// Mean best IoU over all GT instances, matched or not (an extra key).
+    pub avg_best_iou_all: f64,
     /// Per image: its proposals (file names) and each GT instance's score.
     pub per_image: BTreeMap<String, InstanceImageReport>,
 }
@@ -95,6 +97,7 @@ impl From<&InstanceEvaluation> for InstanceReport {
             boundary_precision: s.boundary_precision,
             matched: s.matched,
             gt_instances: s.gt_instances,
+            avg_best_iou_all: s.avg_best_iou_all,
             per_image,
         }
     }
