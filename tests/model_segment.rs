@@ -35,7 +35,7 @@ fn inference_is_deterministic_and_returns_masks_at_the_input_size() {
 
 #[test]
 fn weights_round_trip_with_config_in_metadata() {
-    let config = FcnDolConfig { click: ClickEncoding::Disk, ..FcnDolConfig::tiny() };
+    let config = FcnDolConfig { click: ClickEncoding::Translated, ..FcnDolConfig::tiny() };
     let model = FcnDol::new(&config, 9).unwrap();
     let path = temp("rt").join("m.safetensors");
     model.save(&path).unwrap();

@@ -69,8 +69,8 @@ pub struct TrainArgs {
     /// Working width and height of a new model.
     #[arg(long, value_delimiter = 'x', default_value = "160x120")]
     size: Vec<usize>,
-    /// Click encoding of a new model: translated or disk.
-    #[arg(long, default_value = "translated")]
+    /// Click encoding of a new model: disk (the shipped model's) or translated (the paper's).
+    #[arg(long, default_value = "disk")]
     click: String,
     /// Use at most this many scenes.
     #[arg(long)]

@@ -51,13 +51,15 @@ pub struct FcnDolConfig {
 }
 
 impl Default for FcnDolConfig {
-    /// The shipped configuration: 160×120, widths 16-32-48-48, one block per level.
+    /// The shipped configuration: 160×120, widths 16-32-48-48, one block per level, the
+    /// disk click encoding (it learned masks about ten times faster than the translated
+    /// copy in our ablation, docs/training.md).
     fn default() -> Self {
         FcnDolConfig {
             widths: vec![16, 32, 48, 48],
             blocks: 1,
             groups: 4,
-            click: ClickEncoding::Translated,
+            click: ClickEncoding::Disk,
             width: 160,
             height: 120,
         }
