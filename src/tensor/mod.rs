@@ -13,6 +13,7 @@ mod pool;
 mod reduce;
 mod upsample;
 mod winograd;
+mod winograd_simd;
 mod winograd_tiles;
 mod winograd_wgrad;
 mod workspace;

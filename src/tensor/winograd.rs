@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
+use super::winograd_simd as simd;
 use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
 use super::workspace::Workspace;
 
@@ -123,6 +124,12 @@ fn weight_transform<const M: usize, const A: usize, T: Tiling<M, A>>(
     kp: usize,
     u: &mut [f32],
 ) {
+    if simd::available() {
+        if cp != p.cin {
+            u[..A * A * cp * kp].fill(0.0);
+        }
+        return simd::weight_transform::<A>(&T::G, weight, flipped, (p.cin, p.cout), (cp, kp), u);
+    }
     if cp != p.cin || kp != p.cout {
         u[..A * A * cp * kp].fill(0.0);
     }
@@ -272,7 +279,14 @@ pub(crate) fn to_channels_innermost<'a>(
         let empty: &[f32] = &[];
         let planes: [&[f32]; LANES] =
             std::array::from_fn(|c| if c < cn { &plane(cb + c)[..w] } else { empty });
-        for (x, px) in row.chunks_exact_mut(cp).take(w).enumerate() {
+        let mut done = 0;
+        if cn == LANES && simd::available() {
+            while done + LANES <= w {
+                simd::transpose_block(&planes, done, row, cp, cb);
+                done += LANES;
+            }
+        }
+        for (x, px) in row.chunks_exact_mut(cp).take(w).enumerate().skip(done) {
             let lane = &mut px[cb..cb + LANES];
             if cn == LANES {
                 for (d, p) in lane.iter_mut().zip(&planes) {

@@ -5,6 +5,8 @@
 //! channels at a time so the loops over a lane vectorise; the transform matrices are
 //! associated constants so the compiler folds their zeros and ones away.
 
+use super::winograd_simd as simd;
+
 /// Channels processed together (one AVX-512 register of f32).
 pub(crate) const LANES: usize = 16;
 
@@ -14,6 +16,8 @@ type Lane = [f32; LANES];
 pub(crate) trait Tiling<const M: usize, const A: usize> {
     /// Kernel transform `G` (α × 3).
     const G: [[f32; 3]; A];
+    /// Whether the AVX2 kernels of `winograd_simd` compute this variant's tiles.
+    const SIMD: bool = false;
     /// `Bᵀ · d` along one axis, lane-wise (hand-factored: the matrix has many repeats).
     fn bt(d: &[Lane; A]) -> [Lane; A];
     /// `Aᵀ · m` along one axis, lane-wise.
@@ -75,6 +79,7 @@ impl Tiling<4, 6> for F4 {
         [1.0 / 24.0, -1.0 / 12.0, 1.0 / 6.0],
         [0.0, 0.0, 1.0],
     ];
+    const SIMD: bool = true;
 
     #[inline(always)]
     fn bt(d: &[Lane; 6]) -> [Lane; 6] {
@@ -151,6 +156,9 @@ pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     tile: usize,
     tiles: usize,
 ) {
+    if T::SIMD && simd::available() {
+        return simd::input_tile_f4(image, h, w, cp, (y0, x0), v, tile, tiles);
+    }
     let inside = |y: isize, x: isize| y >= 0 && y < h as isize && x >= 0 && x < w as isize;
     for cc in (0..cp).step_by(LANES) {
         let load = |j: usize, l: usize| -> Lane {
@@ -196,6 +204,9 @@ pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     kp: usize,
     dst: &mut TileDst,
 ) {
+    if T::SIMD && simd::available() {
+        return simd::output_tile_f4(m_buf, tile, tiles, kp, dst);
+    }
     let (rows, cols_in) = dst.size;
     let (y0, x0) = dst.at;
     let channels = dst.planes.len();
@@ -257,6 +268,9 @@ pub(crate) fn grad_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     tile: usize,
     tiles: usize,
 ) {
+    if T::SIMD && simd::available() {
+        return simd::grad_tile_f4(grad, ho, wo, kp, (y0, x0), mbar, tile, tiles);
+    }
     for kc in (0..kp).step_by(LANES) {
         let mut d = [[[0.0f32; LANES]; M]; M];
         for (i, drow) in d.iter_mut().enumerate().take(ho.saturating_sub(y0)) {
