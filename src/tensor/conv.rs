@@ -238,13 +238,23 @@ pub(crate) fn bias_grad(grad_output: &[f32], batch: usize, channels: usize, plan
         .into_par_iter()
         .map(|c| {
             let planes = (0..batch).map(|n| &grad_output[(n * channels + c) * plane..][..plane]);
-            // f32 sums over runs of 256 vectorise; the runs are added in f64
-            let sum: f64 =
-                planes.flat_map(|p| p.chunks(256)).map(|ch| f64::from(ch.iter().sum::<f32>())).sum();
+            // runs of 256 summed in f32 with 16 independent partial sums (so the adds
+            // vectorise: a plain `sum()` is one serial chain); the runs added in f64
+            let sum: f64 = planes.flat_map(|p| p.chunks(256)).map(|ch| f64::from(sum_f32(ch))).sum();
             sum as f32
         })
         .collect();
     Tensor::from_vec(&[channels], gb).expect("bias gradient has one value per channel")
+}
+
+/// Sum of `v` with 16 lane-wise partial sums.
+fn sum_f32(v: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 16];
+    let mut lanes = v.chunks_exact(16);
+    for ch in &mut lanes {
+        acc.iter_mut().zip(ch).for_each(|(a, x)| *a += x);
+    }
+    acc.iter().sum::<f32>() + lanes.remainder().iter().sum::<f32>()
 }
 
 /// Backward of [`conv2d`]: gradients with respect to the input (if `need_input_grad`),

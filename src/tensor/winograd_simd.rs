@@ -340,6 +340,19 @@ mod imp {
         }
     }
 
+    /// Every entry of the kernel transform matrix `G` broadcast to a lane.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn splat_matrix<const A: usize>(g_mat: &[[f32; 3]; A]) -> [[L; 3]; A] {
+        let mut gm = [[zero(); 3]; A];
+        for (gr, row) in gm.iter_mut().zip(g_mat) {
+            for (v, &x) in gr.iter_mut().zip(row) {
+                *v = splat(x);
+            }
+        }
+        gm
+    }
+
     /// The kernel transform of `winograd::weight_transform`, 16 output channels at a time:
     /// `u[((a·α + e)·cp + c)·kp + k] = (G g Gᵀ)[a][e]` of the 3×3 kernel `g` joining input
     /// channel `c` to output channel `k`, read from `weight` `[cout, cin, 3, 3]`, or with
@@ -366,12 +379,7 @@ mod imp {
         (cp, kp): (usize, usize),
         u: &mut [f32],
     ) {
-        let mut gm = [[zero(); 3]; A];
-        for (gr, row) in gm.iter_mut().zip(g_mat) {
-            for (v, &x) in gr.iter_mut().zip(row) {
-                *v = splat(x);
-            }
-        }
+        let gm = splat_matrix(g_mat);
         let mut lanes = [0.0f32; 9 * LANES];
         for c in 0..cin {
             for kb in (0..kp).step_by(LANES) {
@@ -402,6 +410,66 @@ mod imp {
                     for (e, ge) in gm.iter().enumerate() {
                         let s = fma(ta[2], ge[2], fma(ta[1], ge[1], mul(ta[0], ge[0])));
                         st(&mut u[((a * A + e) * cp + c) * kp + kb..], s);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The kernel gradients `Gᵀ · dU · G` of `winograd_tiles::kernel_grad`, 16 input
+    /// channels at a time: `dU[xi][k][c]` is the sum over `parts` of `part[(xi·kp + k)·cp + c]`,
+    /// and `dw[(k·cin + c)·9 + 3i + j]` receives the 3×3 result for `k < cout`, `c < cin`.
+    pub(crate) fn kernel_grads<const A: usize>(
+        g_mat: &[[f32; 3]; A],
+        parts: &[&[f32]],
+        (cin, cout): (usize, usize),
+        (cp, kp): (usize, usize),
+        dw: &mut [f32],
+    ) {
+        // SAFETY: callers reach this only after `available()` returned true.
+        unsafe { kernel_grads_impl(g_mat, parts, (cin, cout), (cp, kp), dw) }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn kernel_grads_impl<const A: usize>(
+        g_mat: &[[f32; 3]; A],
+        parts: &[&[f32]],
+        (cin, cout): (usize, usize),
+        (cp, kp): (usize, usize),
+        dw: &mut [f32],
+    ) {
+        let gm = splat_matrix(g_mat);
+        let mut staged = [0.0f32; 9 * LANES];
+        for k in 0..cout {
+            for cb in (0..cin).step_by(LANES) {
+                // t[a][j] = Σ_e dU[a][e] G[e][j]
+                let mut t = [[zero(); 3]; A];
+                for (a, ta) in t.iter_mut().enumerate() {
+                    for (e, ge) in gm.iter().enumerate() {
+                        let at = ((a * A + e) * kp + k) * cp + cb;
+                        let mut du = ld(&parts[0][at..]);
+                        for part in &parts[1..] {
+                            du = add(du, ld(&part[at..]));
+                        }
+                        for (v, &gj) in ta.iter_mut().zip(ge) {
+                            *v = fma(du, gj, *v);
+                        }
+                    }
+                }
+                // g[i][j] = Σ_a G[a][i] t[a][j], staged per (i, j) then spread per channel
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let mut s = zero();
+                        for (ga, ta) in gm.iter().zip(&t) {
+                            s = fma(ga[i], ta[j], s);
+                        }
+                        st(&mut staged[(i * 3 + j) * LANES..], s);
+                    }
+                }
+                for e in 0..LANES.min(cin - cb) {
+                    let out = &mut dw[(k * cin + cb + e) * 9..][..9];
+                    for (ij, o) in out.iter_mut().enumerate() {
+                        *o = staged[ij * LANES + e];
                     }
                 }
             }

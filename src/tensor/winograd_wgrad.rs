@@ -11,6 +11,7 @@ use super::gemm::{gemm, Parallelism};
 use super::winograd::{
     input_grad_problem, nhwc, round_up, rows_per_block, run_nhwc, Epilogue, Problem, WinogradVariant,
 };
+use super::winograd_simd as simd;
 use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
 use super::workspace::Workspace;
 
@@ -98,19 +99,20 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         }
     });
-    let mut total = vec![0.0f32; du_len];
-    for b in &bufs[..groups] {
-        total.iter_mut().zip(&b[..du_len]).for_each(|(t, v)| *t += v);
-    }
-    let mut du = [[0.0f32; A]; A];
-    let mut g = [0.0f32; 9];
-    for k in 0..p.cout {
-        for c in 0..p.cin {
-            for (xi, v) in du.iter_mut().flatten().enumerate() {
-                *v = total[(xi * kp + k) * cp + c];
+    let parts: Vec<&[f32]> = bufs[..groups].iter().map(|b| &b[..du_len]).collect();
+    if simd::available() {
+        simd::kernel_grads::<A>(&T::G, &parts, (p.cin, p.cout), (cp, kp), dw);
+    } else {
+        let mut du = [[0.0f32; A]; A];
+        let mut g = [0.0f32; 9];
+        for k in 0..p.cout {
+            for c in 0..p.cin {
+                for (xi, v) in du.iter_mut().flatten().enumerate() {
+                    *v = parts.iter().map(|b| b[(xi * kp + k) * cp + c]).sum();
+                }
+                kernel_grad::<M, A, T>(&du, &mut g);
+                dw[(k * p.cin + c) * 9..][..9].copy_from_slice(&g);
             }
-            kernel_grad::<M, A, T>(&du, &mut g);
-            dw[(k * p.cin + c) * 9..][..9].copy_from_slice(&g);
         }
     }
     ws.put(1, xh);
