@@ -12,7 +12,7 @@ use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
 use super::winograd_simd as simd;
 use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
-use super::workspace::Workspace;
+use super::workspace::{aligned, aligned_mut, Workspace, ALIGN_PAD};
 
 /// Which F(m×m, 3×3) to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -161,9 +161,10 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     epilogue: Epilogue,
 ) {
     let cp = round_up(p.cin, LANES);
-    let mut xh = ws.take(1, p.batch * p.h * p.w * cp);
-    nhwc(x, p.batch, p.cin, p.h, p.w, cp, &mut xh);
-    run_nhwc::<M, A, T>(&xh, weight, flipped, p, out, ws, epilogue);
+    let len = p.batch * p.h * p.w * cp;
+    let mut xh = ws.take(1, len + ALIGN_PAD);
+    nhwc(x, p.batch, p.cin, p.h, p.w, cp, aligned_mut(&mut xh, len));
+    run_nhwc::<M, A, T>(aligned(&xh, len), weight, flipped, p, out, ws, epilogue);
     ws.put(1, xh);
 }
 
@@ -199,8 +200,9 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     let (h, w) = (p.h, p.w);
     let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
     let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
-    let mut u = ws.take(0, A * A * cp * kp);
-    weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, &mut u);
+    let mut u_buf = ws.take(0, A * A * cp * kp + ALIGN_PAD);
+    let u = aligned_mut(&mut u_buf, A * A * cp * kp);
+    weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, u);
 
     // blocks of tile rows; each block gets, per output plane, the band of rows it covers
     let rows_per_block = rows_per_block(p.batch, ty, tx);
@@ -220,11 +222,11 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     let max_tiles = rows_per_block * tx;
     let v_len = A * A * max_tiles * cp;
     let scratch = v_len + A * A * max_tiles * kp;
-    let bufs = ws.buffers(groups, scratch);
+    let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     let u_ref = &u[..];
     by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(gi, (block_outs, buf))| {
-            let (vbuf, mbuf) = buf[..scratch].split_at_mut(v_len);
+            let (vbuf, mbuf) = aligned_mut(buf, scratch).split_at_mut(v_len);
             for (j, planes) in block_outs.iter_mut().enumerate() {
                 let b = gi * per_group + j;
                 let (n, g) = (b / blocks_per_image, b % blocks_per_image);
@@ -261,7 +263,7 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         },
     );
-    ws.put(0, u);
+    ws.put(0, u_buf);
 }
 
 /// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost

@@ -13,7 +13,7 @@ use super::winograd::{
 };
 use super::winograd_simd as simd;
 use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
-use super::workspace::Workspace;
+use super::workspace::{aligned, aligned_mut, Workspace, ALIGN_PAD};
 
 /// Backward of a forward stride-1 3×3 convolution of `x` `[N, Cin, H, W]` with `weight`
 /// and sizes `p`, given `grad_out` `[N, Cout, Ho, Wo]`: the weight gradient into `dw`
@@ -49,10 +49,11 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let (h, w) = (p.h, p.w);
     let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
     let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
-    let mut xh = ws.take(1, p.batch * h * w * cp);
-    nhwc(x, p.batch, p.cin, h, w, cp, &mut xh);
-    let mut gh = ws.take(2, p.batch * ho * wo * kp);
-    nhwc(grad_out, p.batch, p.cout, ho, wo, kp, &mut gh);
+    let (x_len, g_len) = (p.batch * h * w * cp, p.batch * ho * wo * kp);
+    let mut xh = ws.take(1, x_len + ALIGN_PAD);
+    nhwc(x, p.batch, p.cin, h, w, cp, aligned_mut(&mut xh, x_len));
+    let mut gh = ws.take(2, g_len + ALIGN_PAD);
+    nhwc(grad_out, p.batch, p.cout, ho, wo, kp, aligned_mut(&mut gh, g_len));
 
     let rows_per_block = rows_per_block(p.batch, ty, tx);
     let blocks_per_image = ty.div_ceil(rows_per_block);
@@ -63,10 +64,10 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let max_tiles = rows_per_block * tx;
     let (v_len, m_len, du_len) = (A * A * max_tiles * cp, A * A * max_tiles * kp, A * A * kp * cp);
     let scratch = du_len + v_len + m_len;
-    let (xh_ref, gh_ref) = (&xh[..], &gh[..]);
-    let bufs = ws.buffers(groups, scratch);
+    let (xh_ref, gh_ref) = (aligned(&xh, x_len), aligned(&gh, g_len));
+    let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     bufs.par_iter_mut().enumerate().for_each(|(gi, buf)| {
-        let (du, rest) = buf[..scratch].split_at_mut(du_len);
+        let (du, rest) = aligned_mut(buf, scratch).split_at_mut(du_len);
         let (vbuf, mbuf) = rest.split_at_mut(v_len);
         for (j, b) in (gi * per_group..((gi + 1) * per_group).min(blocks)).enumerate() {
             let (n, g) = (b / blocks_per_image, b % blocks_per_image);
@@ -99,7 +100,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         }
     });
-    let parts: Vec<&[f32]> = bufs[..groups].iter().map(|b| &b[..du_len]).collect();
+    let parts: Vec<&[f32]> = bufs[..groups].iter().map(|b| aligned(b, du_len)).collect();
     if simd::available() {
         simd::kernel_grads::<A>(&T::G, &parts, (p.cin, p.cout), (cp, kp), dw);
     } else {
@@ -118,7 +119,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws.put(1, xh);
     if let Some(gi) = grad_in {
         let q = input_grad_problem(&p);
-        run_nhwc::<M, A, T>(&gh, weight, true, q, gi, ws, Epilogue::default());
+        run_nhwc::<M, A, T>(aligned(&gh, g_len), weight, true, q, gi, ws, Epilogue::default());
     }
     ws.put(2, gh);
 }

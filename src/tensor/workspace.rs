@@ -52,6 +52,22 @@ impl Workspace {
     }
 }
 
+/// Extra elements to request for a buffer that [`aligned_mut`] will trim.
+pub(crate) const ALIGN_PAD: usize = 16;
+
+/// The first `len` elements of `buf` from its first 64-byte boundary (cache-line aligned,
+/// so 32-byte vector accesses never straddle two lines); `buf` must hold `len + ALIGN_PAD`.
+pub(crate) fn aligned_mut(buf: &mut [f32], len: usize) -> &mut [f32] {
+    let off = buf.as_ptr().align_offset(64).min(ALIGN_PAD);
+    &mut buf[off..off + len]
+}
+
+/// [`aligned_mut`] for reading.
+pub(crate) fn aligned(buf: &[f32], len: usize) -> &[f32] {
+    let off = buf.as_ptr().align_offset(64).min(ALIGN_PAD);
+    &buf[off..off + len]
+}
+
 thread_local! {
     /// The workspace behind the allocating entry points (`conv2d`, the backwards), one per
     /// calling thread, kept between calls so repeated shapes do not allocate.
