@@ -256,6 +256,7 @@ mod imp {
                 }
                 // 4 × 8 transposes within 128-bit blocks: half h's t[r] block q holds the
                 // 4 values of channel 8h + 4q + r
+                let at = (y0 + i) * dst.wo + x0;
                 for h in 0..2 {
                     let lo01 = _mm256_castps_pd(_mm256_unpacklo_ps(o[0].0[h], o[1].0[h]));
                     let hi01 = _mm256_castps_pd(_mm256_unpackhi_ps(o[0].0[h], o[1].0[h]));
@@ -267,18 +268,27 @@ mod imp {
                         _mm256_castpd_ps(_mm256_unpacklo_pd(hi01, hi23)),
                         _mm256_castpd_ps(_mm256_unpackhi_pd(hi01, hi23)),
                     ];
+                    if cols_in == 4 && kn == LANES {
+                        // each 128-bit half straight to its channel's plane
+                        for (r, &tr) in t.iter().enumerate() {
+                            let halves = [_mm256_castps256_ps128(tr), _mm256_extractf128_ps::<1>(tr)];
+                            for (q, &half) in halves.iter().enumerate() {
+                                let d = &mut dst.planes[kc + 8 * h + 4 * q + r][at..at + 4];
+                                // SAFETY: `d` holds 4 writable f32 (bounds-checked above).
+                                _mm_storeu_ps(d.as_mut_ptr(), half);
+                            }
+                        }
+                        continue;
+                    }
                     for (r, &tr) in t.iter().enumerate() {
                         let d = &mut staged[(h * 4 + r) * 8..][..8];
                         // SAFETY: `d` holds 8 writable f32 (bounds-checked above).
                         _mm256_storeu_ps(d.as_mut_ptr(), tr);
                     }
-                }
-                let at = (y0 + i) * dst.wo + x0;
-                for (ch, plane) in dst.planes[kc..kc + kn].iter_mut().enumerate() {
-                    let from = ((ch / 8) * 4 + ch % 4) * 8 + (ch % 8) / 4 * 4;
-                    if cols_in == 4 {
-                        plane[at..at + 4].copy_from_slice(&staged[from..from + 4]);
-                    } else {
+                    for (c8, plane) in
+                        dst.planes[kc + (8 * h).min(kn)..kc + kn].iter_mut().take(8).enumerate()
+                    {
+                        let from = (h * 4 + c8 % 4) * 8 + c8 / 4 * 4;
                         plane[at..at + cols_in].copy_from_slice(&staged[from..from + cols_in]);
                     }
                 }
