@@ -12,7 +12,7 @@ use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
 use super::winograd_simd as simd;
 use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
-use super::workspace::{aligned, aligned_mut, Workspace, ALIGN_PAD};
+use super::workspace::{aligned_mut, Workspace, ALIGN_PAD};
 
 /// Which F(m×m, 3×3) to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -160,12 +160,70 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws: &mut Workspace,
     epilogue: Epilogue,
 ) {
-    let cp = round_up(p.cin, LANES);
-    let len = p.batch * p.h * p.w * cp;
-    let mut xh = ws.take(1, len + ALIGN_PAD);
-    nhwc(x, p.batch, p.cin, p.h, p.w, cp, aligned_mut(&mut xh, len));
-    run_nhwc::<M, A, T>(aligned(&xh, len), weight, flipped, p, out, ws, epilogue);
-    ws.put(1, xh);
+    run_nhwc::<M, A, T>(Source::Planes(x), weight, flipped, p, out, ws, epilogue);
+}
+
+/// The input of [`run_nhwc`].
+#[derive(Clone, Copy)]
+pub(crate) enum Source<'a> {
+    /// NCHW planes: each block converts the band of rows its tiles read, channels
+    /// innermost, into its own scratch just before transforming them (so they are read
+    /// back from cache, not memory).
+    Planes(&'a [f32]),
+    /// Already channels-innermost, `[N][H][W][cp]`, as [`nhwc`] writes it.
+    Nhwc(&'a [f32]),
+}
+
+/// Image rows `[y_lo, y_hi)` that the tiles of tile rows `[ty0, ty1)` read, for an image of
+/// `h` rows padded by `pad` on top.
+fn band_rows<const M: usize, const A: usize>(
+    (ty0, ty1): (usize, usize),
+    pad: usize,
+    h: usize,
+) -> (usize, usize) {
+    let y_lo = (ty0 * M).saturating_sub(pad).min(h);
+    let y_hi = ((ty1 - 1) * M + A).saturating_sub(pad).min(h);
+    (y_lo, y_hi.max(y_lo))
+}
+
+/// The channels-innermost rows of image `n` that tile rows `[ty0, ty1)` read: the image
+/// (`Nhwc`), or the band converted into `scratch` (`Planes`). Returns it, its row count,
+/// and the image row of its first row.
+#[allow(clippy::too_many_arguments)] // reason: the source, its sizes and the band
+pub(crate) fn band<'s, const M: usize, const A: usize>(
+    src: Source<'s>,
+    n: usize,
+    p: &Problem,
+    cp: usize,
+    tile_rows: (usize, usize),
+    scratch: &'s mut [f32],
+) -> (&'s [f32], usize, usize) {
+    let (h, w) = (p.h, p.w);
+    match src {
+        Source::Nhwc(xh) => (&xh[n * h * w * cp..][..h * w * cp], h, 0),
+        Source::Planes(x) => {
+            let (y_lo, y_hi) = band_rows::<M, A>(tile_rows, p.padding.0, h);
+            let rows = &mut scratch[..(y_hi - y_lo) * w * cp];
+            for (r, row) in rows.chunks_exact_mut(w * cp).enumerate() {
+                let y = y_lo + r;
+                to_channels_innermost(|c| &x[((n * p.cin + c) * h + y) * w..][..w], p.cin, w, cp, row);
+            }
+            (rows, y_hi - y_lo, y_lo)
+        }
+    }
+}
+
+/// Scratch length [`band`] needs for blocks of `rows_per_block` tile rows.
+pub(crate) fn band_len<const M: usize, const A: usize>(
+    src: &Source,
+    rows_per_block: usize,
+    w: usize,
+    cp: usize,
+) -> usize {
+    match src {
+        Source::Nhwc(_) => 0,
+        Source::Planes(_) => ((rows_per_block - 1) * M + A) * w * cp,
+    }
 }
 
 /// Planes `[N, C, h, w]` to channels-innermost rows `[N·h][w × cp]` (channels `C..cp` zero).
@@ -184,11 +242,10 @@ pub(crate) fn nhwc(
     });
 }
 
-/// The Winograd convolution of `xh`, the input already channels-innermost (`[N][H][W][cp]`,
-/// as [`nhwc`] writes it), into `out` (NCHW); output tiles go straight into their planes.
-/// Uses workspace slot 0 only.
+/// The Winograd convolution of `src` into `out` (NCHW); output tiles go straight into
+/// their planes. Uses workspace slot 0 only.
 pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
-    xh: &[f32],
+    src: Source,
     weight: &[f32],
     flipped: bool,
     p: Problem,
@@ -221,24 +278,26 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     let groups = blocks.div_ceil(per_group);
     let max_tiles = rows_per_block * tx;
     let v_len = A * A * max_tiles * cp;
-    let scratch = v_len + A * A * max_tiles * kp;
+    let x_len = round_up(band_len::<M, A>(&src, rows_per_block, w, cp), LANES);
+    let scratch = v_len + A * A * max_tiles * kp + x_len;
     let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     let u_ref = &u[..];
     by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(gi, (block_outs, buf))| {
-            let (vbuf, mbuf) = aligned_mut(buf, scratch).split_at_mut(v_len);
+            let (xbuf, rest) = aligned_mut(buf, scratch).split_at_mut(x_len);
+            let (vbuf, mbuf) = rest.split_at_mut(v_len);
             for (j, planes) in block_outs.iter_mut().enumerate() {
                 let b = gi * per_group + j;
                 let (n, g) = (b / blocks_per_image, b % blocks_per_image);
                 let ty0 = g * rows_per_block;
                 let ty1 = (ty0 + rows_per_block).min(ty);
                 let tiles = (ty1 - ty0) * tx;
-                let image = &xh[n * h * w * cp..][..h * w * cp];
+                let (image, rows, y_off) = band::<M, A>(src, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
                 for t in 0..tiles {
                     let (tyy, txx) = (ty0 + t / tx, t % tx);
-                    let y0 = (tyy * M) as isize - p.padding.0 as isize;
+                    let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;
                     let x0 = (txx * M) as isize - p.padding.1 as isize;
-                    input_tile::<M, A, T>(image, h, w, cp, (y0, x0), vbuf, t, tiles);
+                    input_tile::<M, A, T>(image, rows, w, cp, (y0, x0), vbuf, t, tiles);
                 }
                 for xi in 0..A * A {
                     let vx = &vbuf[xi * tiles * cp..][..tiles * cp];

@@ -9,7 +9,8 @@ use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
 use super::winograd::{
-    input_grad_problem, nhwc, round_up, rows_per_block, run_nhwc, Epilogue, Problem, WinogradVariant,
+    band, band_len, input_grad_problem, nhwc, round_up, rows_per_block, run_nhwc, Epilogue, Problem, Source,
+    WinogradVariant,
 };
 use super::winograd_simd as simd;
 use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
@@ -49,9 +50,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let (h, w) = (p.h, p.w);
     let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
     let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
-    let (x_len, g_len) = (p.batch * h * w * cp, p.batch * ho * wo * kp);
-    let mut xh = ws.take(1, x_len + ALIGN_PAD);
-    nhwc(x, p.batch, p.cin, h, w, cp, aligned_mut(&mut xh, x_len));
+    let g_len = p.batch * ho * wo * kp;
     let mut gh = ws.take(2, g_len + ALIGN_PAD);
     nhwc(grad_out, p.batch, p.cout, ho, wo, kp, aligned_mut(&mut gh, g_len));
 
@@ -63,23 +62,27 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let groups = blocks.div_ceil(per_group);
     let max_tiles = rows_per_block * tx;
     let (v_len, m_len, du_len) = (A * A * max_tiles * cp, A * A * max_tiles * kp, A * A * kp * cp);
-    let scratch = du_len + v_len + m_len;
-    let (xh_ref, gh_ref) = (aligned(&xh, x_len), aligned(&gh, g_len));
+    let src = Source::Planes(x);
+    let x_len = round_up(band_len::<M, A>(&src, rows_per_block, w, cp), LANES);
+    let scratch = du_len + v_len + m_len + x_len;
+    let gh_ref = aligned(&gh, g_len);
     let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     bufs.par_iter_mut().enumerate().for_each(|(gi, buf)| {
         let (du, rest) = aligned_mut(buf, scratch).split_at_mut(du_len);
-        let (vbuf, mbuf) = rest.split_at_mut(v_len);
+        let (vbuf, rest) = rest.split_at_mut(v_len);
+        let (mbuf, xbuf) = rest.split_at_mut(m_len);
         for (j, b) in (gi * per_group..((gi + 1) * per_group).min(blocks)).enumerate() {
             let (n, g) = (b / blocks_per_image, b % blocks_per_image);
             let ty0 = g * rows_per_block;
             let tiles = ((ty0 + rows_per_block).min(ty) - ty0) * tx;
-            let image = &xh_ref[n * h * w * cp..][..h * w * cp];
+            let ty1 = (ty0 + rows_per_block).min(ty);
+            let (image, rows, y_off) = band::<M, A>(src, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
             let grad = &gh_ref[n * ho * wo * kp..][..ho * wo * kp];
             for t in 0..tiles {
                 let (tyy, txx) = (ty0 + t / tx, t % tx);
-                let y0 = (tyy * M) as isize - p.padding.0 as isize;
+                let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;
                 let x0 = (txx * M) as isize - p.padding.1 as isize;
-                input_tile::<M, A, T>(image, h, w, cp, (y0, x0), vbuf, t, tiles);
+                input_tile::<M, A, T>(image, rows, w, cp, (y0, x0), vbuf, t, tiles);
                 grad_tile::<M, A, T>(grad, ho, wo, kp, (tyy * M, txx * M), mbuf, t, tiles);
             }
             for xi in 0..A * A {
@@ -116,10 +119,9 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         }
     }
-    ws.put(1, xh);
     if let Some(gi) = grad_in {
         let q = input_grad_problem(&p);
-        run_nhwc::<M, A, T>(aligned(&gh, g_len), weight, true, q, gi, ws, Epilogue::default());
+        run_nhwc::<M, A, T>(Source::Nhwc(aligned(&gh, g_len)), weight, true, q, gi, ws, Epilogue::default());
     }
     ws.put(2, gh);
 }
