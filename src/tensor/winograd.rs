@@ -1,8 +1,9 @@
 //! Winograd convolution for stride-1, dilation-1 3×3 layers: forward, and the input
 //! gradient (itself a stride-1 3×3 convolution with the flipped, transposed kernel).
 //!
-//! Steps: kernels to `U[xi][c][k]`; input to channels-innermost (NHWC, channels padded
-//! to `LANES`); per block of tile rows, input tiles to `V[xi][tile][c]`, then α² GEMMs
+//! Steps: kernels to `U[xi][c][k]`; per block of tile rows, the input rows it reads to
+//! channels-innermost (NHWC, channels padded to `LANES`) in the block's scratch, input
+//! tiles to `V[xi][tile][c]`, then α² GEMMs
 //! `M[xi] = V[xi] · U[xi]`, then output tiles straight into the NCHW planes (bias, ReLU fused).
 //! Blocks are spread over the pool, each with its own scratch and sequential GEMMs.
 
@@ -160,18 +161,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws: &mut Workspace,
     epilogue: Epilogue,
 ) {
-    run_nhwc::<M, A, T>(Source::Planes(x), weight, flipped, p, out, ws, epilogue);
-}
-
-/// The input of [`run_nhwc`].
-#[derive(Clone, Copy)]
-pub(crate) enum Source<'a> {
-    /// NCHW planes: each block converts the band of rows its tiles read, channels
-    /// innermost, into its own scratch just before transforming them (so they are read
-    /// back from cache, not memory).
-    Planes(&'a [f32]),
-    /// Already channels-innermost, `[N][H][W][cp]`, as [`nhwc`] writes it.
-    Nhwc(&'a [f32]),
+    run_planes::<M, A, T>(x, weight, flipped, p, out, ws, epilogue);
 }
 
 /// Image rows `[y_lo, y_hi)` that the tiles of tile rows `[ty0, ty1)` read, for an image of
@@ -186,12 +176,12 @@ fn band_rows<const M: usize, const A: usize>(
     (y_lo, y_hi.max(y_lo))
 }
 
-/// The channels-innermost rows of image `n` that tile rows `[ty0, ty1)` read: the image
-/// (`Nhwc`), or the band converted into `scratch` (`Planes`). Returns it, its row count,
-/// and the image row of its first row.
-#[allow(clippy::too_many_arguments)] // reason: the source, its sizes and the band
+/// The rows of image `n` of the planes `x` (`[N, p.cin, p.h, p.w]`) that the α-wide tiles of
+/// tile rows `[ty0, ty1)` read, converted channels-innermost (`cp` per pixel) into
+/// `scratch` just before they are transformed, so they are read back from cache, not
+/// memory. Returns the band, its row count, and the image row of its first row.
 pub(crate) fn band<'s, const M: usize, const A: usize>(
-    src: Source<'s>,
+    x: &[f32],
     n: usize,
     p: &Problem,
     cp: usize,
@@ -199,53 +189,26 @@ pub(crate) fn band<'s, const M: usize, const A: usize>(
     scratch: &'s mut [f32],
 ) -> (&'s [f32], usize, usize) {
     let (h, w) = (p.h, p.w);
-    match src {
-        Source::Nhwc(xh) => (&xh[n * h * w * cp..][..h * w * cp], h, 0),
-        Source::Planes(x) => {
-            let (y_lo, y_hi) = band_rows::<M, A>(tile_rows, p.padding.0, h);
-            let rows = &mut scratch[..(y_hi - y_lo) * w * cp];
-            for (r, row) in rows.chunks_exact_mut(w * cp).enumerate() {
-                let y = y_lo + r;
-                to_channels_innermost(|c| &x[((n * p.cin + c) * h + y) * w..][..w], p.cin, w, cp, row);
-            }
-            (rows, y_hi - y_lo, y_lo)
-        }
+    let (y_lo, y_hi) = band_rows::<M, A>(tile_rows, p.padding.0, h);
+    let rows = &mut scratch[..(y_hi - y_lo) * w * cp];
+    for (r, row) in rows.chunks_exact_mut(w * cp).enumerate() {
+        let y = y_lo + r;
+        to_channels_innermost(|c| &x[((n * p.cin + c) * h + y) * w..][..w], p.cin, w, cp, row);
     }
+    (rows, y_hi - y_lo, y_lo)
 }
 
-/// Scratch length [`band`] needs for blocks of `rows_per_block` tile rows.
-pub(crate) fn band_len<const M: usize, const A: usize>(
-    src: &Source,
-    rows_per_block: usize,
-    w: usize,
-    cp: usize,
-) -> usize {
-    match src {
-        Source::Nhwc(_) => 0,
-        Source::Planes(_) => ((rows_per_block - 1) * M + A) * w * cp,
-    }
+/// Scratch length [`band`] needs for blocks of `rows_per_block` tile rows (a multiple of
+/// `LANES`, so what follows it stays aligned).
+pub(crate) fn band_len<const M: usize, const A: usize>(rows_per_block: usize, w: usize, cp: usize) -> usize {
+    round_up(((rows_per_block - 1) * M + A) * w * cp, LANES)
 }
 
-/// Planes `[N, C, h, w]` to channels-innermost rows `[N·h][w × cp]` (channels `C..cp` zero).
-pub(crate) fn nhwc(
-    src: &[f32],
-    batch: usize,
-    channels: usize,
-    h: usize,
-    w: usize,
-    cp: usize,
-    dst: &mut [f32],
-) {
-    dst[..batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
-        let (n, y) = (r / h, r % h);
-        to_channels_innermost(|c| &src[((n * channels + c) * h + y) * w..][..w], channels, w, cp, row);
-    });
-}
-
-/// The Winograd convolution of `src` into `out` (NCHW); output tiles go straight into
+/// The Winograd convolution of the planes `x` (`[N, p.cin, p.h, p.w]`) into `out` (NCHW);
+/// input bands go channels-innermost per block ([`band`]), output tiles straight into
 /// their planes. Uses workspace slot 0 only.
-pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
-    src: Source,
+pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
+    x: &[f32],
     weight: &[f32],
     flipped: bool,
     p: Problem,
@@ -278,7 +241,7 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     let groups = blocks.div_ceil(per_group);
     let max_tiles = rows_per_block * tx;
     let v_len = A * A * max_tiles * cp;
-    let x_len = round_up(band_len::<M, A>(&src, rows_per_block, w, cp), LANES);
+    let x_len = band_len::<M, A>(rows_per_block, w, cp);
     let scratch = v_len + A * A * max_tiles * kp + x_len;
     let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     let u_ref = &u[..];
@@ -292,7 +255,7 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
                 let ty0 = g * rows_per_block;
                 let ty1 = (ty0 + rows_per_block).min(ty);
                 let tiles = (ty1 - ty0) * tx;
-                let (image, rows, y_off) = band::<M, A>(src, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
+                let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
                 for t in 0..tiles {
                     let (tyy, txx) = (ty0 + t / tx, t % tx);
                     let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;

@@ -3,13 +3,14 @@
 //! Forward per tile: `Y = Aᵀ [(G g Gᵀ) ⊙ (Bᵀ d B)] A`, summed over input channels. Hence
 //! `dL/dg = Σ_tiles Gᵀ [(A dY Aᵀ) ⊙ (Bᵀ d B)] G`: per transformed position `xi`, one GEMM
 //! `dU[xi] (Cout × Cin) += M̄[xi]ᵀ · V[xi]` over the tiles, then `Gᵀ dU G` per kernel.
-//! The input gradient reuses the channels-innermost output gradient made for this.
+//! Each block makes the bands of input and output-gradient rows it reads channels-innermost
+//! in its own scratch; the input gradient is a [`run_planes`] of the output gradient.
 
 use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
 use super::winograd::{
-    band, band_len, input_grad_problem, nhwc, round_up, rows_per_block, run_nhwc, Epilogue, Problem, Source,
+    band, band_len, input_grad_problem, round_up, rows_per_block, run_planes, Epilogue, Problem,
     WinogradVariant,
 };
 use super::winograd_simd as simd;
@@ -19,7 +20,6 @@ use super::workspace::{aligned, aligned_mut, Workspace, ALIGN_PAD};
 /// Backward of a forward stride-1 3×3 convolution of `x` `[N, Cin, H, W]` with `weight`
 /// and sizes `p`, given `grad_out` `[N, Cout, Ho, Wo]`: the weight gradient into `dw`
 /// `[Cout, Cin, 3, 3]` and, if asked, the input gradient into `grad_in` `[N, Cin, H, W]`.
-/// The output gradient goes to the channels-innermost layout once, for both.
 #[allow(clippy::too_many_arguments)] // reason: both gradients of one layer, on plain slices
 pub(crate) fn conv3x3_backward(
     x: &[f32],
@@ -50,9 +50,6 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let (h, w) = (p.h, p.w);
     let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
     let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
-    let g_len = p.batch * ho * wo * kp;
-    let mut gh = ws.take(2, g_len + ALIGN_PAD);
-    nhwc(grad_out, p.batch, p.cout, ho, wo, kp, aligned_mut(&mut gh, g_len));
 
     let rows_per_block = rows_per_block(p.batch, ty, tx);
     let blocks_per_image = ty.div_ceil(rows_per_block);
@@ -62,28 +59,30 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let groups = blocks.div_ceil(per_group);
     let max_tiles = rows_per_block * tx;
     let (v_len, m_len, du_len) = (A * A * max_tiles * cp, A * A * max_tiles * kp, A * A * kp * cp);
-    let src = Source::Planes(x);
-    let x_len = round_up(band_len::<M, A>(&src, rows_per_block, w, cp), LANES);
-    let scratch = du_len + v_len + m_len + x_len;
-    let gh_ref = aligned(&gh, g_len);
+    let x_len = band_len::<M, A>(rows_per_block, w, cp);
+    // the output gradient's band: tile rows of M rows, no padding (band::<M, M>)
+    let gp = Problem { cin: p.cout, h: ho, w: wo, padding: (0, 0), ..p };
+    let g_len = band_len::<M, M>(rows_per_block, wo, kp);
+    let scratch = du_len + v_len + m_len + x_len + g_len;
     let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     bufs.par_iter_mut().enumerate().for_each(|(gi, buf)| {
         let (du, rest) = aligned_mut(buf, scratch).split_at_mut(du_len);
         let (vbuf, rest) = rest.split_at_mut(v_len);
-        let (mbuf, xbuf) = rest.split_at_mut(m_len);
+        let (mbuf, rest) = rest.split_at_mut(m_len);
+        let (xbuf, gbuf) = rest.split_at_mut(x_len);
         for (j, b) in (gi * per_group..((gi + 1) * per_group).min(blocks)).enumerate() {
             let (n, g) = (b / blocks_per_image, b % blocks_per_image);
             let ty0 = g * rows_per_block;
             let tiles = ((ty0 + rows_per_block).min(ty) - ty0) * tx;
             let ty1 = (ty0 + rows_per_block).min(ty);
-            let (image, rows, y_off) = band::<M, A>(src, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
-            let grad = &gh_ref[n * ho * wo * kp..][..ho * wo * kp];
+            let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
+            let (grad, grad_rows, g_off) = band::<M, M>(grad_out, n, &gp, kp, (ty0, ty1), &mut gbuf[..]);
             for t in 0..tiles {
                 let (tyy, txx) = (ty0 + t / tx, t % tx);
                 let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;
                 let x0 = (txx * M) as isize - p.padding.1 as isize;
                 input_tile::<M, A, T>(image, rows, w, cp, (y0, x0), vbuf, t, tiles);
-                grad_tile::<M, A, T>(grad, ho, wo, kp, (tyy * M, txx * M), mbuf, t, tiles);
+                grad_tile::<M, A, T>(grad, grad_rows, wo, kp, (tyy * M - g_off, txx * M), mbuf, t, tiles);
             }
             for xi in 0..A * A {
                 let mx = &mbuf[xi * tiles * kp..][..tiles * kp];
@@ -121,7 +120,6 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     }
     if let Some(gi) = grad_in {
         let q = input_grad_problem(&p);
-        run_nhwc::<M, A, T>(Source::Nhwc(aligned(&gh, g_len)), weight, true, q, gi, ws, Epilogue::default());
+        run_planes::<M, A, T>(grad_out, weight, true, q, gi, ws, Epilogue::default());
     }
-    ws.put(2, gh);
 }
