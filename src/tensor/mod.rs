@@ -14,6 +14,7 @@ pub mod recycle;
 mod reduce;
 mod upsample;
 mod winograd;
+mod winograd_simd;
 mod winograd_tiles;
 mod winograd_wgrad;
 mod workspace;

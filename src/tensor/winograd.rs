@@ -1,8 +1,9 @@
 //! Winograd convolution for stride-1, dilation-1 3×3 layers: forward, and the input
 //! gradient (itself a stride-1 3×3 convolution with the flipped, transposed kernel).
 //!
-//! Steps: kernels to `U[xi][c][k]`; input to channels-innermost (NHWC, channels padded
-//! to `LANES`); per block of tile rows, input tiles to `V[xi][tile][c]`, then α² GEMMs
+//! Steps: kernels to `U[xi][c][k]`; per block of tile rows, the input rows it reads to
+//! channels-innermost (NHWC, channels padded to `LANES`) in the block's scratch, input
+//! tiles to `V[xi][tile][c]`, then α² GEMMs
 //! `M[xi] = V[xi] · U[xi]`, then output tiles straight into the NCHW planes (bias, ReLU fused).
 //! Blocks are spread over the pool, each with its own scratch and sequential GEMMs.
 
@@ -10,8 +11,9 @@ use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
+use super::winograd_simd as simd;
 use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
-use super::workspace::Workspace;
+use super::workspace::{aligned_mut, Workspace, ALIGN_PAD};
 
 /// Which F(m×m, 3×3) to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,6 +125,12 @@ fn weight_transform<const M: usize, const A: usize, T: Tiling<M, A>>(
     kp: usize,
     u: &mut [f32],
 ) {
+    if simd::available() {
+        if cp != p.cin {
+            u[..A * A * cp * kp].fill(0.0);
+        }
+        return simd::weight_transform::<A>(&T::G, weight, flipped, (p.cin, p.cout), (cp, kp), u);
+    }
     if cp != p.cin || kp != p.cout {
         u[..A * A * cp * kp].fill(0.0);
     }
@@ -153,34 +161,54 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     ws: &mut Workspace,
     epilogue: Epilogue,
 ) {
-    let cp = round_up(p.cin, LANES);
-    let mut xh = ws.take(1, p.batch * p.h * p.w * cp);
-    nhwc(x, p.batch, p.cin, p.h, p.w, cp, &mut xh);
-    run_nhwc::<M, A, T>(&xh, weight, flipped, p, out, ws, epilogue);
-    ws.put(1, xh);
+    run_planes::<M, A, T>(x, weight, flipped, p, out, ws, epilogue);
 }
 
-/// Planes `[N, C, h, w]` to channels-innermost rows `[N·h][w × cp]` (channels `C..cp` zero).
-pub(crate) fn nhwc(
-    src: &[f32],
-    batch: usize,
-    channels: usize,
+/// Image rows `[y_lo, y_hi)` that the tiles of tile rows `[ty0, ty1)` read, for an image of
+/// `h` rows padded by `pad` on top.
+fn band_rows<const M: usize, const A: usize>(
+    (ty0, ty1): (usize, usize),
+    pad: usize,
     h: usize,
-    w: usize,
-    cp: usize,
-    dst: &mut [f32],
-) {
-    dst[..batch * h * w * cp].par_chunks_mut(w * cp).enumerate().for_each(|(r, row)| {
-        let (n, y) = (r / h, r % h);
-        to_channels_innermost(|c| &src[((n * channels + c) * h + y) * w..][..w], channels, w, cp, row);
-    });
+) -> (usize, usize) {
+    let y_lo = (ty0 * M).saturating_sub(pad).min(h);
+    let y_hi = ((ty1 - 1) * M + A).saturating_sub(pad).min(h);
+    (y_lo, y_hi.max(y_lo))
 }
 
-/// The Winograd convolution of `xh`, the input already channels-innermost (`[N][H][W][cp]`,
-/// as [`nhwc`] writes it), into `out` (NCHW); output tiles go straight into their planes.
-/// Uses workspace slot 0 only.
-pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
-    xh: &[f32],
+/// The rows of image `n` of the planes `x` (`[N, p.cin, p.h, p.w]`) that the α-wide tiles of
+/// tile rows `[ty0, ty1)` read, converted channels-innermost (`cp` per pixel) into
+/// `scratch` just before they are transformed, so they are read back from cache, not
+/// memory. Returns the band, its row count, and the image row of its first row.
+pub(crate) fn band<'s, const M: usize, const A: usize>(
+    x: &[f32],
+    n: usize,
+    p: &Problem,
+    cp: usize,
+    tile_rows: (usize, usize),
+    scratch: &'s mut [f32],
+) -> (&'s [f32], usize, usize) {
+    let (h, w) = (p.h, p.w);
+    let (y_lo, y_hi) = band_rows::<M, A>(tile_rows, p.padding.0, h);
+    let rows = &mut scratch[..(y_hi - y_lo) * w * cp];
+    for (r, row) in rows.chunks_exact_mut(w * cp).enumerate() {
+        let y = y_lo + r;
+        to_channels_innermost(|c| &x[((n * p.cin + c) * h + y) * w..][..w], p.cin, w, cp, row);
+    }
+    (rows, y_hi - y_lo, y_lo)
+}
+
+/// Scratch length [`band`] needs for blocks of `rows_per_block` tile rows (a multiple of
+/// `LANES`, so what follows it stays aligned).
+pub(crate) fn band_len<const M: usize, const A: usize>(rows_per_block: usize, w: usize, cp: usize) -> usize {
+    round_up(((rows_per_block - 1) * M + A) * w * cp, LANES)
+}
+
+/// The Winograd convolution of the planes `x` (`[N, p.cin, p.h, p.w]`) into `out` (NCHW);
+/// input bands go channels-innermost per block ([`band`]), output tiles straight into
+/// their planes. Uses workspace slot 0 only.
+pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
+    x: &[f32],
     weight: &[f32],
     flipped: bool,
     p: Problem,
@@ -192,8 +220,9 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     let (h, w) = (p.h, p.w);
     let (ho, wo) = (h + 2 * p.padding.0 - 2, w + 2 * p.padding.1 - 2);
     let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
-    let mut u = ws.take(0, A * A * cp * kp);
-    weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, &mut u);
+    let mut u_buf = ws.take(0, A * A * cp * kp + ALIGN_PAD);
+    let u = aligned_mut(&mut u_buf, A * A * cp * kp);
+    weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, u);
 
     // blocks of tile rows; each block gets, per output plane, the band of rows it covers
     let rows_per_block = rows_per_block(p.batch, ty, tx);
@@ -212,24 +241,26 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
     let groups = blocks.div_ceil(per_group);
     let max_tiles = rows_per_block * tx;
     let v_len = A * A * max_tiles * cp;
-    let scratch = v_len + A * A * max_tiles * kp;
-    let bufs = ws.buffers(groups, scratch);
+    let x_len = band_len::<M, A>(rows_per_block, w, cp);
+    let scratch = v_len + A * A * max_tiles * kp + x_len;
+    let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     let u_ref = &u[..];
     by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(gi, (block_outs, buf))| {
-            let (vbuf, mbuf) = buf[..scratch].split_at_mut(v_len);
+            let (xbuf, rest) = aligned_mut(buf, scratch).split_at_mut(x_len);
+            let (vbuf, mbuf) = rest.split_at_mut(v_len);
             for (j, planes) in block_outs.iter_mut().enumerate() {
                 let b = gi * per_group + j;
                 let (n, g) = (b / blocks_per_image, b % blocks_per_image);
                 let ty0 = g * rows_per_block;
                 let ty1 = (ty0 + rows_per_block).min(ty);
                 let tiles = (ty1 - ty0) * tx;
-                let image = &xh[n * h * w * cp..][..h * w * cp];
+                let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
                 for t in 0..tiles {
                     let (tyy, txx) = (ty0 + t / tx, t % tx);
-                    let y0 = (tyy * M) as isize - p.padding.0 as isize;
+                    let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;
                     let x0 = (txx * M) as isize - p.padding.1 as isize;
-                    input_tile::<M, A, T>(image, h, w, cp, (y0, x0), vbuf, t, tiles);
+                    input_tile::<M, A, T>(image, rows, w, cp, (y0, x0), vbuf, t, tiles);
                 }
                 for xi in 0..A * A {
                     let vx = &vbuf[xi * tiles * cp..][..tiles * cp];
@@ -254,7 +285,7 @@ pub(crate) fn run_nhwc<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         },
     );
-    ws.put(0, u);
+    ws.put(0, u_buf);
 }
 
 /// Writes one image row, given per channel by `plane(c)` (`w` values), channels innermost
@@ -272,7 +303,14 @@ pub(crate) fn to_channels_innermost<'a>(
         let empty: &[f32] = &[];
         let planes: [&[f32]; LANES] =
             std::array::from_fn(|c| if c < cn { &plane(cb + c)[..w] } else { empty });
-        for (x, px) in row.chunks_exact_mut(cp).take(w).enumerate() {
+        let mut done = 0;
+        if cn == LANES && simd::available() {
+            while done + LANES <= w {
+                simd::transpose_block(&planes, done, row, cp, cb);
+                done += LANES;
+            }
+        }
+        for (x, px) in row.chunks_exact_mut(cp).take(w).enumerate().skip(done) {
             let lane = &mut px[cb..cb + LANES];
             if cn == LANES {
                 for (d, p) in lane.iter_mut().zip(&planes) {
