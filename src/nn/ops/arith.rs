@@ -13,14 +13,10 @@ fn same_shape(op: &'static str, tape: &Tape<'_>, a: Var, b: Var) -> Result<()> {
     Ok(())
 }
 
-fn map2(a: &Tensor, b: &Tensor, f: impl Fn(f32, f32) -> f32 + Sync + Send) -> Tensor {
-    a.zip_map(b, f)
-}
-
 /// `a + b`, same shapes (a residual connection). ∂/∂a = ∂/∂b = upstream.
 pub fn add(tape: &mut Tape<'_>, a: Var, b: Var) -> Result<Var> {
     same_shape("add", tape, a, b)?;
-    let out = map2(tape.value(a), tape.value(b), |x, y| x + y);
+    let out = tape.value(a).zip_map(tape.value(b), |x, y| x + y);
     Ok(tape.record(&[a, b], out, move |_, g, sink| {
         if sink.needs(a) {
             sink.add(a, g.clone());
@@ -33,13 +29,13 @@ pub fn add(tape: &mut Tape<'_>, a: Var, b: Var) -> Result<Var> {
 /// `a ⊙ b`, same shapes. ∂/∂a = upstream ⊙ b, ∂/∂b = upstream ⊙ a.
 pub fn mul(tape: &mut Tape<'_>, a: Var, b: Var) -> Result<Var> {
     same_shape("mul", tape, a, b)?;
-    let out = map2(tape.value(a), tape.value(b), |x, y| x * y);
+    let out = tape.value(a).zip_map(tape.value(b), |x, y| x * y);
     Ok(tape.record(&[a, b], out, move |v, g, sink| {
         if sink.needs(a) {
-            sink.add(a, map2(&g, v.get(b), |g, y| g * y));
+            sink.add(a, g.zip_map(v.get(b), |g, y| g * y));
         }
         if sink.needs(b) {
-            sink.add(b, map2(&g, v.get(a), |g, x| g * x));
+            sink.add(b, g.zip_map(v.get(a), |g, x| g * x));
         }
         Ok(())
     }))

@@ -27,6 +27,19 @@ fn sums(a: &[f32], b: &[f32]) -> (f64, f64) {
     (s.iter().map(|&v| v as f64).sum::<f64>() + tail.0, p.iter().map(|&v| v as f64).sum::<f64>() + tail.1)
 }
 
+/// `Σ a` in f64 from 16 f32 lanes.
+fn lane_sum(a: &[f32]) -> f64 {
+    let mut s = [0.0f32; 16];
+    let chunks = a.chunks_exact(16);
+    let tail: f64 = chunks.remainder().iter().map(|&x| x as f64).sum();
+    for x in chunks {
+        for k in 0..16 {
+            s[k] += x[k];
+        }
+    }
+    s.iter().map(|&v| v as f64).sum::<f64>() + tail
+}
+
 /// `Σ (a − mean)²` in f64 from 16 f32 lanes.
 fn centred_squares(a: &[f32], mean: f32) -> f64 {
     let mut s = [0.0f32; 16];
@@ -64,9 +77,8 @@ pub fn group_norm_forward(
         .par_chunks(m)
         .zip(out.par_chunks_mut(m))
         .enumerate()
-        .with_min_len(1)
         .map(|(ng, (block, out))| {
-            let mean = (sums(block, block).0 / m as f64) as f32;
+            let mean = (block.chunks(hw).map(lane_sum).sum::<f64>() / m as f64) as f32;
             let var = block.chunks(hw).map(|plane| centred_squares(plane, mean)).sum::<f64>() / m as f64;
             let rstd = (1.0 / (var + eps as f64).sqrt()) as f32;
             for (j, (plane, o)) in block.chunks(hw).zip(out.chunks_mut(hw)).enumerate() {
@@ -148,7 +160,6 @@ pub fn group_norm(
             .zip(g.data().par_chunks(m.max(1)))
             .zip(dx.par_chunks_mut(m.max(1)))
             .enumerate()
-            .with_min_len(1)
             .map(|(ng, ((xb, gb), db))| {
                 let ch = (ng % groups) * cg;
                 group_norm_block_backward(xb, gb, &gv[ch..ch + cg], stats[ng], hw, db)

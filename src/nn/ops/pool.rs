@@ -55,7 +55,7 @@ pub fn max_unpool2d(tape: &mut Tape<'_>, x: Var, pool: &PoolIndices) -> Result<V
         // ∂x[i] = ∂y[plane(i), indices[i]] for the value the forward kept there: the last
         // of its plane written to that index (overlapping windows can pick one position
         // several times); the others did not reach the output.
-        let mut data = vec![0.0f32; indices.len()];
+        let mut data = crate::tensor::recycle::zeroed(indices.len());
         let mut taken = vec![false; plane_out];
         for (p, (d, idx)) in data.chunks_mut(plane_in).zip(indices.chunks(plane_in)).enumerate() {
             taken.fill(false);
