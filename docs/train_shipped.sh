@@ -4,17 +4,22 @@
 set -e
 P=${1:-/work/runs/pileseg_train}
 D=${2:-/work/runs/ds_train}
-R=${3:-/work/runs/v3}
+R=${3:-/work/runs/v4}
 mkdir -p $R
 # glibc returns large freed blocks to the OS and faults them back in on every step; keeping
 # them makes training about 1.5x faster (see docs/training.md).
 export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=268435456
-COMMON="--data $D --val-fraction 0.05 --lr 3e-3 --lr-schedule cosine --batch 4 --seed 1 --checkpoint-every 20"
-if [ ! -f $R/contours.safetensors ]; then
-  if [ -f $R/contours.ckpt.safetensors ]; then RES=--resume; else RES=; fi
-  $P --quiet train $COMMON --phase contours --click disk --epochs 2 \
-     --checkpoint $R/contours.ckpt.safetensors --log $R/contours.log.jsonl --out $R/contours.safetensors $RES
+# The default architecture: 160x128, widths 16,32,48,64,64, disk click encoding.
+COMMON="--lr 3e-3 --lr-schedule cosine --batch 4 --seed 1 --checkpoint-every 20 --phase dual --lambda-contour 1"
+# Stage 1, the warm-up: the first 60 scenes (54 train, 6 validate), 6 epochs from scratch.
+# This is tools/ablation_real.sh's dual_l1_disk_w5 variant.
+if [ ! -f $R/warmup.safetensors ]; then
+  if [ -f $R/warmup.ckpt.safetensors ]; then RES=--resume; else RES=; fi
+  $P --quiet train $COMMON --data $D --max-scenes 60 --val-fraction 0.1 --epochs 6 \
+     --widths 16,32,48,64,64 --size 160x128 --click disk \
+     --checkpoint $R/warmup.ckpt.safetensors --log $R/warmup.log.jsonl --out $R/warmup.safetensors $RES
 fi
-if [ -f $R/dual.ckpt.safetensors ]; then RES=--resume; else RES="--init $R/contours.safetensors"; fi
-$P --quiet train $COMMON --phase dual --lambda-contour 1 --epochs 12 \
+# Stage 2: every scene (242 train, 13 validate), 12 epochs.
+if [ -f $R/dual.ckpt.safetensors ]; then RES=--resume; else RES="--init $R/warmup.safetensors"; fi
+$P --quiet train $COMMON --data $D --val-fraction 0.05 --epochs 12 \
    --checkpoint $R/dual.ckpt.safetensors --log $R/dual.log.jsonl --out $R/dual.safetensors $RES

@@ -105,3 +105,38 @@ fn taped_and_tape_free_forwards_agree() {
         }
     }
 }
+
+#[test]
+fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
+    // At exactly twice the working size, bilinear resampling of a 0/1 mask cut at ½ is
+    // pixel replication (the nearest working pixel carries weight 9/16), so the input-size
+    // mask must be the working-size cut repeated over 2×2 blocks.
+    let config = FcnDolConfig::tiny();
+    let (cw, ch) = (config.width, config.height);
+    let model = FcnDol::new(&config, 5).unwrap();
+    let (depth, _, _) = box_pile(2 * cw, 2 * ch, 5, 3);
+    // Nearest resampling to the working size reads input pixel (2x + 1, 2y + 1).
+    let small = Raster {
+        width: cw,
+        height: ch,
+        data: (0..cw * ch).map(|i| *depth.get(2 * (i % cw) + 1, 2 * (i / cw) + 1)).collect(),
+    };
+    let click = (2 * (cw / 2) + 1, 2 * (ch / 2) + 1);
+    assert!(*depth.get(click.0, click.1) > 0.0, "the test needs a valid click");
+    let mut at_working = Segmenter::new(model.clone());
+    at_working.run(&small, (cw / 2, ch / 2)).unwrap();
+    let p = at_working.mask_probability().clone();
+    let mut sorted = p.data.clone();
+    sorted.sort_by(f32::total_cmp);
+    let mut seg = Segmenter::new(model);
+    seg.threshold = sorted[sorted.len() / 2];
+    let mask = seg.segment(&depth, click).unwrap();
+    let ones = mask.data.iter().filter(|&&m| m == 1).count();
+    assert!(ones > 0 && ones < mask.data.len(), "a median cut gives a mixed mask");
+    for y in 0..2 * ch {
+        for x in 0..2 * cw {
+            let want = u8::from(*p.get(x / 2, y / 2) >= seg.threshold);
+            assert_eq!(*mask.get(x, y), want, "pixel ({x}, {y})");
+        }
+    }
+}

@@ -60,14 +60,14 @@ pub struct TrainArgs {
     /// Continue the run saved in the checkpoint.
     #[arg(long)]
     resume: bool,
-    /// Channels per level of a new model.
+    /// Channels per level of a new model, comma-separated (e.g. 16,32,48,64,64 for five levels).
     #[arg(long, value_delimiter = ',', default_values_t = FcnDolConfig::default().widths)]
     widths: Vec<usize>,
     /// Residual blocks per level of a new model.
     #[arg(long, default_value_t = 1)]
     blocks: usize,
-    /// Working width and height of a new model.
-    #[arg(long, value_delimiter = 'x', default_value = "160x120")]
+    /// Working width and height of a new model, e.g. 320x256 (a multiple of 2^(levels − 1)).
+    #[arg(long, value_delimiter = 'x', default_value = "160x128")]
     size: Vec<usize>,
     /// Click encoding of a new model: disk (the shipped model's) or translated (the paper's).
     #[arg(long, default_value = "disk")]

@@ -51,17 +51,19 @@ pub struct FcnDolConfig {
 }
 
 impl Default for FcnDolConfig {
-    /// The shipped configuration: 160×120, widths 16-32-48-48, one block per level, the
-    /// disk click encoding (it learned masks about ten times faster than the translated
-    /// copy in our ablation, docs/training.md).
+    /// The shipped configuration: 160×128, five levels of widths 16-32-48-64-64, one block
+    /// per level, the disk click encoding (it learned masks about ten times faster than the
+    /// translated copy in our ablation, docs/training.md). The fifth level doubles the
+    /// receptive field of session 2's four (16-32-48-48 at 160×120), whose masks faded
+    /// towards the far ends of long objects; five levels need a multiple of 16, hence 128.
     fn default() -> Self {
         FcnDolConfig {
-            widths: vec![16, 32, 48, 48],
+            widths: vec![16, 32, 48, 64, 64],
             blocks: 1,
             groups: 4,
             click: ClickEncoding::Disk,
             width: 160,
-            height: 120,
+            height: 128,
         }
     }
 }

@@ -6,6 +6,13 @@
 //! ([`super::encode`]), run through the network, and the sigmoid of both outputs is
 //! resampled bilinearly back to the input size. For the translated encoding the mask is
 //! first shifted back from the click-centred frame.
+//!
+//! The mask is cut at the threshold *at the working resolution*, where the network's
+//! output lives (the paper binarizes its network's output at 0.8), and the binary mask is
+//! then resampled bilinearly and cut at ½. Cutting the upsampled probability at 0.8
+//! instead erodes every boundary: even a perfect 160×120 prediction would then average
+//! IoU 0.884 on the held-out multi-object scenes, against 0.924 this way
+//! (`examples/oracle_iou`).
 
 use super::encode::{
     centre_shift, encode_input, is_valid_depth, resize_bilinear, resize_nearest, to_working, translate,
@@ -33,6 +40,8 @@ pub struct Segmenter {
     work_contour: Vec<f32>,
     mask_prob: Raster<f32>,
     contour_prob: Raster<f32>,
+    work_cut: Vec<f32>,
+    cut: Raster<f32>,
 }
 
 impl Segmenter {
@@ -52,6 +61,8 @@ impl Segmenter {
             work_contour: vec![0.0; hw],
             mask_prob: Raster::filled(0, 0, 0.0),
             contour_prob: Raster::filled(0, 0, 0.0),
+            work_cut: vec![0.0; hw],
+            cut: Raster::filled(0, 0, 0.0),
         }
     }
 
@@ -115,8 +126,9 @@ impl Segmenter {
         Ok(())
     }
 
-    /// [`Segmenter::run`], then the mask (1 where the probability ≥ the threshold) into
-    /// `mask` (resized to the input if needed).
+    /// [`Segmenter::run`], then the mask into `mask` (resized to the input if needed): the
+    /// working-resolution probability cut at the threshold, resampled to the input size
+    /// and cut at ½ (the module documentation says why).
     pub fn segment_into(
         &mut self,
         depth: &Raster<f32>,
@@ -128,7 +140,13 @@ impl Segmenter {
             *mask = Raster::filled(depth.width, depth.height, 0);
         }
         let t = self.threshold;
-        mask.data.iter_mut().zip(&self.mask_prob.data).for_each(|(m, &p)| *m = u8::from(p >= t));
+        self.work_cut.iter_mut().zip(&self.work_mask).for_each(|(c, &p)| *c = if p >= t { 1.0 } else { 0.0 });
+        if self.cut.size() != mask.size() {
+            self.cut = Raster::filled(mask.width, mask.height, 0.0);
+        }
+        let c = self.model.config();
+        resize_bilinear(&self.work_cut, (c.width, c.height), &mut self.cut);
+        mask.data.iter_mut().zip(&self.cut.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
         Ok(())
     }
 
