@@ -19,7 +19,9 @@ if [ ! -f $R/warmup.safetensors ]; then
      --widths 16,32,48,64,64 --size 160x128 --click disk \
      --checkpoint $R/warmup.ckpt.safetensors --log $R/warmup.log.jsonl --out $R/warmup.safetensors $RES
 fi
-# Stage 2: every scene (242 train, 13 validate), 12 epochs.
+# Stage 2: every scene (242 train, 13 validate), 10 epochs, with mask pixels weighted 4 (the
+# paper: 1). A head trained with weight 1 was under-confident: the shipped session-2 model
+# scored IoU 0.83 cut at 0.5 but 0.80 at 0.8. Weight 4 moves the calibrated 0.5 to 0.8.
 if [ -f $R/dual.ckpt.safetensors ]; then RES=--resume; else RES="--init $R/warmup.safetensors"; fi
-$P --quiet train $COMMON --data $D --val-fraction 0.05 --epochs 12 \
+$P --quiet train $COMMON --lambda-mask 4 --data $D --val-fraction 0.05 --epochs 10 \
    --checkpoint $R/dual.ckpt.safetensors --log $R/dual.log.jsonl --out $R/dual.safetensors $RES

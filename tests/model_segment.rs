@@ -140,3 +140,45 @@ fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
         }
     }
 }
+
+#[test]
+fn views_average_the_mirrored_runs() {
+    // At the working size resampling is the identity, so 4 views must equal the mean of 4
+    // single-view runs on the mirrored maps (clicks mirrored too), each mirrored back.
+    let config = FcnDolConfig::tiny();
+    let (w, h) = (config.width, config.height);
+    let model = FcnDol::new(&config, 9).unwrap();
+    let (depth, _, _) = box_pile(w, h, 4, 5);
+    let click = (w / 2 + 3, h / 2 - 2);
+    assert!(*depth.get(click.0, click.1) > 0.0, "the test needs a valid click");
+    let flip = |r: &Raster<f32>, mx: bool, my: bool| Raster {
+        width: w,
+        height: h,
+        data: (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                *r.get(if mx { w - 1 - x } else { x }, if my { h - 1 - y } else { y })
+            })
+            .collect(),
+    };
+    let mut single = Segmenter::new(model.clone());
+    let (mut mask, mut contour) = (vec![0.0f32; w * h], vec![0.0f32; w * h]);
+    for (mx, my) in [(false, false), (true, false), (false, true), (true, true)] {
+        let c = (if mx { w - 1 - click.0 } else { click.0 }, if my { h - 1 - click.1 } else { click.1 });
+        single.run(&flip(&depth, mx, my), c).unwrap();
+        let (m, e) = (flip(single.mask_probability(), mx, my), flip(single.contour_probability(), mx, my));
+        mask.iter_mut().zip(&m.data).for_each(|(a, b)| *a += b / 4.0);
+        contour.iter_mut().zip(&e.data).for_each(|(a, b)| *a += b / 4.0);
+    }
+    let mut seg = Segmenter::new(model);
+    assert!(seg.set_views(3).is_err());
+    seg.set_views(4).unwrap();
+    seg.run(&depth, click).unwrap();
+    for (got, want) in [(seg.mask_probability(), &mask), (seg.contour_probability(), &contour)] {
+        let worst = got.data.iter().zip(want.iter()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        assert!(worst < 1e-5, "largest difference {worst}");
+    }
+    // And the views change the answer: a random network is not mirror-equivariant.
+    single.run(&depth, click).unwrap();
+    assert_ne!(single.mask_probability(), seg.mask_probability());
+}

@@ -25,6 +25,10 @@ pub struct EvalModelArgs {
     /// Mask probability threshold of the proposals.
     #[arg(long, default_value_t = pileseg::model::DEFAULT_THRESHOLD)]
     threshold: f32,
+    /// Test-time augmentation: average over 1, 2 (and the left-right mirror) or 4 (and the
+    /// up-down mirrors) views of the input.
+    #[arg(long, default_value_t = 1)]
+    views: usize,
     /// The report.
     #[arg(long)]
     json: PathBuf,
@@ -39,6 +43,7 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     }
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
     seg.threshold = args.threshold;
+    seg.set_views(args.views)?;
     let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
     let mut evaluation = Evaluation::default();
     for dir in &dirs {

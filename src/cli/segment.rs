@@ -21,6 +21,10 @@ pub struct SegmentArgs {
     /// Mask probability threshold.
     #[arg(long, default_value_t = pileseg::model::DEFAULT_THRESHOLD)]
     threshold: f32,
+    /// Test-time augmentation: average over 1, 2 (and the left-right mirror) or 4 (and the
+    /// up-down mirrors) views of the input.
+    #[arg(long, default_value_t = 1)]
+    views: usize,
     /// The mask PNG (8-bit, 255 inside).
     #[arg(long)]
     out: PathBuf,
@@ -64,6 +68,7 @@ pub fn run(_global: &Global, args: SegmentArgs) -> Result<()> {
     let depth = depth_from_codes(&pileseg::io::read_gray16(&args.depth)?);
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
     seg.threshold = args.threshold;
+    seg.set_views(args.views)?;
     let mask = seg.segment(&depth, args.click).map_err(|e| match e {
         Error::InvalidInput { what, msg } => {
             Error::invalid(format!("{what} on {}", args.depth.display()), msg)

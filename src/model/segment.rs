@@ -26,12 +26,20 @@ use crate::{Error, Raster, Result};
 /// The default mask threshold on the probability map (the paper's 0.8).
 pub const DEFAULT_THRESHOLD: f32 = 0.8;
 
+/// The mirror images a [`Segmenter`] can average over: `(mirror x, mirror y)`. All keep the
+/// working size, so every view runs in the same batch; the model was trained on all 8
+/// symmetries of the square (`samples::Augment`).
+const VIEWS: [(bool, bool); 4] = [(false, false), (true, false), (false, true), (true, true)];
+
 /// A model with every buffer inference needs.
 #[derive(Debug)]
 pub struct Segmenter {
     model: FcnDol,
     /// Probability above which a pixel is in the mask.
     pub threshold: f32,
+    views: usize,
+    view_depth: Vec<f32>,
+    view_mask: Vec<f32>,
     buffers: NetworkBuffers,
     work_depth: Vec<f32>,
     scratch: Vec<f32>,
@@ -53,6 +61,9 @@ impl Segmenter {
         Segmenter {
             model,
             threshold: DEFAULT_THRESHOLD,
+            views: 1,
+            view_depth: Vec::with_capacity(hw),
+            view_mask: vec![0.0; hw],
             buffers: NetworkBuffers::default(),
             work_depth: Vec::with_capacity(hw),
             scratch: Vec::with_capacity(hw),
@@ -69,6 +80,23 @@ impl Segmenter {
     /// The model.
     pub fn model(&self) -> &FcnDol {
         &self.model
+    }
+
+    /// Test-time augmentation: average the probabilities over `views` mirror images of the
+    /// input (1: none, the default; 2: and left-right; 4: and up-down, and both). All views
+    /// run as one batch, so the latency grows by less than the factor. Errors unless
+    /// `views` is 1, 2 or 4.
+    pub fn set_views(&mut self, views: usize) -> Result<()> {
+        if ![1, 2, 4].contains(&views) {
+            return Err(Error::invalid("views", format!("{views} views: use 1, 2 or 4")));
+        }
+        self.views = views;
+        Ok(())
+    }
+
+    /// The number of views averaged ([`Segmenter::set_views`]).
+    pub fn views(&self) -> usize {
+        self.views
     }
 
     /// Runs the network for a click at pixel `(x, y)` of `depth`; afterwards
@@ -97,22 +125,38 @@ impl Segmenter {
             // The nearest working pixel fell on a hole: use the click's own depth there.
             self.work_depth[wc.1 * cw + wc.0] = d;
         }
-        encode_input(&self.work_depth, (cw, ch), wc, encoding, &mut self.scratch, self.input.data_mut());
-        let logits = self.model.infer(&self.input, &mut self.buffers)?;
-        let hw = cw * ch;
-        for (o, &l) in self.work_contour.iter_mut().zip(&logits.data()[..hw]) {
-            *o = sigmoid_f32(l);
+        let (hw, cin, views) = (cw * ch, encoding.channels(), self.views);
+        if self.input.shape() != [views, cin, ch, cw] {
+            self.input = Tensor::zeros(&[views, cin, ch, cw]);
         }
-        let mask_logits = &logits.data()[hw..2 * hw];
-        match encoding {
-            ClickEncoding::Translated => {
-                let (dx, dy) = centre_shift(wc, cw, ch);
-                translate(mask_logits, cw, ch, (-dx, -dy), f32::NEG_INFINITY, &mut self.work_mask);
-                self.work_mask.iter_mut().for_each(|v| *v = sigmoid_f32(*v));
+        for (v, &flip) in VIEWS[..views].iter().enumerate() {
+            mirror(&self.work_depth, (cw, ch), flip, &mut self.view_depth);
+            let click = mirror_pixel(wc, (cw, ch), flip);
+            let out = &mut self.input.data_mut()[v * cin * hw..(v + 1) * cin * hw];
+            encode_input(&self.view_depth, (cw, ch), click, encoding, &mut self.scratch, out);
+        }
+        let logits = self.model.infer(&self.input, &mut self.buffers)?.data();
+        self.work_contour.fill(0.0);
+        self.work_mask.fill(0.0);
+        let weight = 1.0 / views as f32;
+        for (v, &flip) in VIEWS[..views].iter().enumerate() {
+            let contour = &logits[2 * v * hw..(2 * v + 1) * hw];
+            let mask_logits = &logits[(2 * v + 1) * hw..(2 * v + 2) * hw];
+            let click = mirror_pixel(wc, (cw, ch), flip);
+            match encoding {
+                ClickEncoding::Translated => {
+                    let (dx, dy) = centre_shift(click, cw, ch);
+                    translate(mask_logits, cw, ch, (-dx, -dy), f32::NEG_INFINITY, &mut self.view_mask);
+                }
+                ClickEncoding::Disk => self.view_mask.copy_from_slice(mask_logits),
             }
-            ClickEncoding::Disk => {
-                for (o, &l) in self.work_mask.iter_mut().zip(mask_logits) {
-                    *o = sigmoid_f32(l);
+            for y in 0..ch {
+                for x in 0..cw {
+                    let (sx, sy) = mirror_pixel((x, y), (cw, ch), flip);
+                    let i = y * cw + x;
+                    let j = sy * cw + sx;
+                    self.work_contour[i] += weight * sigmoid_f32(contour[j]);
+                    self.work_mask[i] += weight * sigmoid_f32(self.view_mask[j]);
                 }
             }
         }
@@ -166,6 +210,20 @@ impl Segmenter {
     pub fn contour_probability(&self) -> &Raster<f32> {
         &self.contour_prob
     }
+}
+
+/// The pixel `p` of a `w × h` image under the mirrors `(x, y)` (each is its own inverse).
+fn mirror_pixel(p: (usize, usize), (w, h): (usize, usize), (mx, my): (bool, bool)) -> (usize, usize) {
+    (if mx { w - 1 - p.0 } else { p.0 }, if my { h - 1 - p.1 } else { p.1 })
+}
+
+/// `src` (`w × h`) under the mirrors `flip`, into `out`.
+fn mirror(src: &[f32], (w, h): (usize, usize), flip: (bool, bool), out: &mut Vec<f32>) {
+    out.clear();
+    out.extend((0..w * h).map(|i| {
+        let (sx, sy) = mirror_pixel((i % w, i / w), (w, h), flip);
+        src[sy * w + sx]
+    }));
 }
 
 /// One-shot [`Segmenter::segment`] with the default threshold (builds the buffers each
