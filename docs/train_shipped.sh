@@ -25,3 +25,8 @@ fi
 if [ -f $R/dual.ckpt.safetensors ]; then RES=--resume; else RES="--init $R/warmup.safetensors"; fi
 $P --quiet train $COMMON --lambda-mask 4 --data $D --val-fraction 0.05 --epochs 10 \
    --checkpoint $R/dual.ckpt.safetensors --log $R/dual.log.jsonl --out $R/dual.safetensors $RES
+# Stage 3, the extension: stage 2's run resumed with 24 epochs in all (the cosine decay is
+# stretched over the rest), from a copy of its checkpoint so that stage 2's weights stay.
+if [ ! -f $R/ext.ckpt.safetensors ]; then cp $R/dual.ckpt.safetensors $R/ext.ckpt.safetensors; fi
+$P --quiet train --resume --epochs 24 --data $D --val-fraction 0.05 \
+   --checkpoint $R/ext.ckpt.safetensors --log $R/ext.log.jsonl --out $R/ext.safetensors

@@ -1,12 +1,16 @@
 //! The IoU ceiling of a working resolution: every graspable instance's true mask is
 //! resampled to `W×H` exactly as training targets are (nearest neighbour), brought back to
-//! the input size exactly as predictions are (bilinear), and cut at each threshold. The mean
-//! IoU against the true mask is what a *perfect* network at that size would score.
+//! the input size (bilinear), and cut at each threshold. The mean IoU against the true mask
+//! is what a *perfect* network at that size would score. Cut at 0.5 this is exactly what
+//! [`pileseg::model::Segmenter`] does with a perfect 0/1 map (it binarizes at the working
+//! resolution, then resamples and cuts at ½); cut at 0.8 it is what cutting the resampled
+//! probability would do.
 //!
 //! `cargo run --release --example oracle_iou -- DATASET W H [THRESHOLD...]`
 //!
-//! On the held-out multi-object set, 160×120 cut at 0.8 gives 0.884, below the 0.89
-//! target, which is why the shipped model works at 320×256 (docs/training.md).
+//! On the held-out multi-object set: 160×120 gives 0.924 at 0.5 and 0.884 at 0.8 (below
+//! the 0.89 target, the reason for the Segmenter's order); the shipped 160×128 gives 0.936
+//! and 0.889; 320×256 gives 1.000 and 0.974 (docs/training.md).
 
 use pileseg::data::read_scene;
 use pileseg::model::encode::{resize_bilinear, resize_nearest};
