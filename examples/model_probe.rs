@@ -37,7 +37,7 @@ fn main() -> pileseg::Result<()> {
         let scene = TrainScene::at_input_size(&read_scene(dir)?);
         for (id, click) in scene.interior_clicks() {
             seg.run(&scene.depth, click)?;
-            let p = seg.mask_probability();
+            let p = seg.mask_probability().clone();
             let gt = scene.mask(id);
             let (mut si, mut ni, mut so, mut no) = (0.0, 0, 0.0, 0);
             for (&v, &g) in p.data.iter().zip(&gt.data) {
@@ -51,8 +51,10 @@ fn main() -> pileseg::Result<()> {
             }
             inside += si / ni.max(1) as f64;
             outside += so / no.max(1) as f64;
+            let mut mask = Raster::filled(0, 0, 0u8);
             for (k, &t) in thresholds.iter().enumerate() {
-                ious[k] += iou(&p.map(|&v| u8::from(v >= t)), &gt);
+                seg.cut(t, &mut mask);
+                ious[k] += iou(&mask, &gt);
             }
             if let Some(dir) = &pictures {
                 let colours = pileseg::colour::depth_colours(&scene.depth);

@@ -139,6 +139,13 @@ fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
             assert_eq!(*mask.get(x, y), want, "pixel ({x}, {y})");
         }
     }
+    // Re-cutting the last run at another threshold is segmenting at that threshold.
+    let other = sorted[sorted.len() / 4];
+    let mut recut = Raster::filled(0, 0, 0u8);
+    seg.cut(other, &mut recut);
+    seg.threshold = other;
+    assert_eq!(recut, seg.segment(&depth, click).unwrap());
+    assert_ne!(recut, mask);
 }
 
 #[test]

@@ -170,9 +170,7 @@ impl Segmenter {
         Ok(())
     }
 
-    /// [`Segmenter::run`], then the mask into `mask` (resized to the input if needed): the
-    /// working-resolution probability cut at the threshold, resampled to the input size
-    /// and cut at ½ (the module documentation says why).
+    /// [`Segmenter::run`], then [`Segmenter::cut`] at the threshold into `mask`.
     pub fn segment_into(
         &mut self,
         depth: &Raster<f32>,
@@ -180,18 +178,29 @@ impl Segmenter {
         mask: &mut Raster<u8>,
     ) -> Result<()> {
         self.run(depth, click)?;
-        if mask.size() != self.mask_prob.size() {
-            *mask = Raster::filled(depth.width, depth.height, 0);
+        self.cut(self.threshold, mask);
+        Ok(())
+    }
+
+    /// The mask of the last [`Segmenter::run`] at `threshold`, into `mask` (resized to the
+    /// input if needed), without running the network again: the working-resolution
+    /// probability cut at `threshold`, resampled to the input size and cut at ½ (the module
+    /// documentation says why). Before any run the mask is empty.
+    pub fn cut(&mut self, threshold: f32, mask: &mut Raster<u8>) {
+        let size = self.mask_prob.size();
+        if mask.size() != size {
+            *mask = Raster::filled(size.0, size.1, 0);
         }
-        let t = self.threshold;
-        self.work_cut.iter_mut().zip(&self.work_mask).for_each(|(c, &p)| *c = if p >= t { 1.0 } else { 0.0 });
-        if self.cut.size() != mask.size() {
-            self.cut = Raster::filled(mask.width, mask.height, 0.0);
+        self.work_cut
+            .iter_mut()
+            .zip(&self.work_mask)
+            .for_each(|(c, &p)| *c = if p >= threshold { 1.0 } else { 0.0 });
+        if self.cut.size() != size {
+            self.cut = Raster::filled(size.0, size.1, 0.0);
         }
         let c = self.model.config();
         resize_bilinear(&self.work_cut, (c.width, c.height), &mut self.cut);
         mask.data.iter_mut().zip(&self.cut.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
-        Ok(())
     }
 
     /// The mask (0/1, the input's size) of the object clicked at `click`.
