@@ -1,5 +1,6 @@
 //! Click latency of the shipped architecture: `model/segment_320x240` and
-//! `model/segment_640x480` (one click on a depth map of that size, buffers warm).
+//! `model/segment_640x480` (one click on a depth map of that size, buffers warm, the mask
+//! cut included), and `model/segment_320x240_views4` (`--views 4`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pileseg::model::synthetic::box_pile;
@@ -14,9 +15,17 @@ fn bench_segment(c: &mut Criterion) {
         let x = (w / 2..w).find(|&x| *depth.get(x, h / 2) > 0.0).expect("a valid pixel");
         let click = (x, h / 2);
         seg.segment(&depth, click).expect("valid click");
+        let mut mask = pileseg::Raster::filled(w, h, 0u8);
         group.bench_function(format!("segment_{w}x{h}"), |b| {
-            b.iter(|| seg.run(&depth, click).expect("valid click"));
+            b.iter(|| seg.segment_into(&depth, click, &mut mask).expect("valid click"));
         });
+        if w == 320 {
+            // Test-time averaging over 4 mirror images (`--views 4`), one batch.
+            seg.set_views(4).expect("4 views");
+            group.bench_function(format!("segment_{w}x{h}_views4"), |b| {
+                b.iter(|| seg.segment_into(&depth, click, &mut mask).expect("valid click"));
+            });
+        }
     }
     group.finish();
 }

@@ -32,13 +32,16 @@ run dual_l10_disk --phase dual --lambda-contour 10 --click disk
 # the full input resolution (320x256: six levels need a multiple of 32; a perfect mask at
 # 160x120, upsampled and cut at 0.8, averages IoU 0.884 on the held-out set: examples/oracle_iou)
 run dual_l1_disk_full --phase dual --lambda-contour 1 --click disk --widths 8,16,32,48,64,64 --size 320x256
+# capacity (session 3: the shipped five-level model underfits its training scenes)
+run dual_l1_disk_w5_wide --phase dual --lambda-contour 1 --click disk --widths 24,48,64,96,96 --size 160x128
+run dual_l1_disk_w5_b2 --phase dual --lambda-contour 1 --click disk --widths 16,32,48,64,64 --size 160x128 --blocks 2
 python3 - "$O" <<'PY'
 import json, os, sys
 o = sys.argv[1]
 print("| variant | matched / GT | avg best IoU (matched) | boundary precision | contour ODS F |")
 print("| --- | --- | --- | --- | --- |")
 for name in ["dual_l1_translated", "mask_translated", "mask_translated_b2", "dual_l1_disk", "mask_disk",
-             "dual_l10_translated", "dual_l1_disk_w5", "dual_l10_disk", "dual_l1_disk_full"]:
+             "dual_l10_translated", "dual_l1_disk_w5", "dual_l10_disk", "dual_l1_disk_full", "dual_l1_disk_w5_wide", "dual_l1_disk_w5_b2"]:
     p = os.path.join(o, name + ".json")
     if not os.path.exists(p):
         continue
