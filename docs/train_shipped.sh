@@ -1,10 +1,12 @@
 #!/bin/sh
 # The shipped-weights run (docs/training.md). Re-running resumes from the checkpoints.
-# Usage: sh docs/train_shipped.sh [PILESEG_BINARY] [DATASET] [RUN_DIR]
+# Usage: sh docs/train_shipped.sh [PILESEG_BINARY] [DATASET] [RUN_DIR] [NEW_MODEL_OPTIONS]
+# NEW_MODEL_OPTIONS (e.g. "--blocks 2") are added to stage 1's and so change the architecture.
 set -e
 P=${1:-/work/runs/pileseg_train}
 D=${2:-/work/runs/ds_train}
 R=${3:-/work/runs/v4}
+X=${4:-}
 mkdir -p $R
 # glibc returns large freed blocks to the OS and faults them back in on every step; keeping
 # them makes training about 1.5x faster (see docs/training.md).
@@ -16,7 +18,7 @@ COMMON="--lr 3e-3 --lr-schedule cosine --batch 4 --seed 1 --checkpoint-every 20 
 if [ ! -f $R/warmup.safetensors ]; then
   if [ -f $R/warmup.ckpt.safetensors ]; then RES=--resume; else RES=; fi
   $P --quiet train $COMMON --data $D --max-scenes 60 --val-fraction 0.1 --epochs 6 \
-     --widths 16,32,48,64,64 --size 160x128 --click disk \
+     --widths 16,32,48,64,64 --size 160x128 --click disk $X \
      --checkpoint $R/warmup.ckpt.safetensors --log $R/warmup.log.jsonl --out $R/warmup.safetensors $RES
 fi
 # Stage 2: every scene (242 train, 13 validate), 10 epochs, with mask pixels weighted 4 (the
