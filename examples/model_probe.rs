@@ -8,6 +8,7 @@
 //! With `PICTURES_DIR`, each click also gets `click_K.png`: depth colours with the true
 //! mask's pixels tinted, the click in white, and the mask probability beside it.
 
+use pileseg::data::folder::scene_dirs;
 use pileseg::data::read_scene;
 use pileseg::model::{iou, FcnDol, Segmenter, TrainScene};
 use pileseg::Raster;
@@ -20,12 +21,7 @@ fn main() -> pileseg::Result<()> {
     }
     let model = FcnDol::load(std::path::Path::new(&args[1]))?;
     let max: usize = args.get(3).map_or(Ok(5), |s| s.parse()).unwrap_or(5);
-    let mut dirs: Vec<_> = std::fs::read_dir(&args[2])
-        .map_err(|e| pileseg::Error::io(&args[2], e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("scene.json").exists())
-        .collect();
-    dirs.sort();
+    let dirs = scene_dirs(std::path::Path::new(&args[2]))?;
     let pictures = args.get(4).map(std::path::PathBuf::from);
     if let Some(dir) = &pictures {
         std::fs::create_dir_all(dir).map_err(|e| pileseg::Error::io(dir, e))?;

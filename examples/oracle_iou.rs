@@ -12,6 +12,7 @@
 //! the 0.89 target, the reason for the Segmenter's order); the shipped 160×128 gives 0.936
 //! and 0.889; 320×256 gives 1.000 and 0.974 (docs/training.md).
 
+use pileseg::data::folder::scene_dirs;
 use pileseg::data::read_scene;
 use pileseg::model::encode::{resize_bilinear, resize_nearest};
 use pileseg::model::{iou, TrainScene};
@@ -29,12 +30,7 @@ fn main() -> pileseg::Result<()> {
     if thresholds.is_empty() {
         thresholds = vec![0.5, 0.8];
     }
-    let mut dirs: Vec<_> = std::fs::read_dir(&args[1])
-        .map_err(|e| pileseg::Error::io(&args[1], e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("scene.json").exists())
-        .collect();
-    dirs.sort();
+    let dirs = scene_dirs(std::path::Path::new(&args[1]))?;
     let mut sums = vec![0.0f64; thresholds.len()];
     let mut worst = vec![1.0f64; thresholds.len()];
     let mut n = 0usize;

@@ -106,12 +106,7 @@ fn model_config(args: &TrainArgs) -> Result<FcnDolConfig> {
 
 /// The scene folders of `root` in name order.
 pub fn scene_dirs(root: &Path) -> Result<Vec<PathBuf>> {
-    let entries = std::fs::read_dir(root).map_err(|e| Error::io(root, e))?;
-    let mut dirs: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join(pileseg::data::folder::SCENE_JSON).is_file())
-        .collect();
-    dirs.sort();
+    let dirs = pileseg::data::folder::scene_dirs(root)?;
     if dirs.is_empty() {
         return Err(Error::invalid(
             "--data",

@@ -119,6 +119,16 @@ pub fn is_complete(dir: &Path) -> bool {
     dir.join(SCENE_JSON).is_file()
 }
 
+/// The complete scene folders directly under `root` ([`is_complete`]), sorted by name.
+/// Errors if `root` cannot be read; an empty list is not an error here.
+pub fn scene_dirs(root: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(root).map_err(|e| Error::io(root, e))?;
+    let mut dirs: Vec<PathBuf> =
+        entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| is_complete(p)).collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
 /// Writes `scene` into `dir` (created if needed), every file atomically, `scene.json` last.
 pub fn write_scene(dir: &Path, scene: &Scene) -> Result<()> {
     write_gray8(dir.join("left.png"), &scene.left)?;

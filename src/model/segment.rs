@@ -49,7 +49,7 @@ pub struct Segmenter {
     mask_prob: Raster<f32>,
     contour_prob: Raster<f32>,
     work_cut: Vec<f32>,
-    cut: Raster<f32>,
+    cut_up: Raster<f32>,
 }
 
 impl Segmenter {
@@ -73,7 +73,7 @@ impl Segmenter {
             mask_prob: Raster::filled(0, 0, 0.0),
             contour_prob: Raster::filled(0, 0, 0.0),
             work_cut: vec![0.0; hw],
-            cut: Raster::filled(0, 0, 0.0),
+            cut_up: Raster::filled(0, 0, 0.0),
         }
     }
 
@@ -195,12 +195,12 @@ impl Segmenter {
             .iter_mut()
             .zip(&self.work_mask)
             .for_each(|(c, &p)| *c = if p >= threshold { 1.0 } else { 0.0 });
-        if self.cut.size() != size {
-            self.cut = Raster::filled(size.0, size.1, 0.0);
+        if self.cut_up.size() != size {
+            self.cut_up = Raster::filled(size.0, size.1, 0.0);
         }
         let c = self.model.config();
-        resize_bilinear(&self.work_cut, (c.width, c.height), &mut self.cut);
-        mask.data.iter_mut().zip(&self.cut.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
+        resize_bilinear(&self.work_cut, (c.width, c.height), &mut self.cut_up);
+        mask.data.iter_mut().zip(&self.cut_up.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
     }
 
     /// The mask (0/1, the input's size) of the object clicked at `click`.
