@@ -157,7 +157,10 @@ mod spatial {
             let x = random(&[n, c, h, w], -1.0, 1.0, seed);
             let mut store = ParamStore::new();
             check_gradients(&mut store, std::slice::from_ref(&x), 8, &|t, v| ops::upsample_nearest2x(t, v[0]));
-            check_gradients(&mut store, &[x], 8, &|t, v| ops::upsample_bilinear2x(t, v[0]));
+            check_gradients(&mut store, std::slice::from_ref(&x), 8, &|t, v| ops::upsample_bilinear2x(t, v[0]));
+            // and its partner: ∂ of subsampling puts each gradient back on its odd pixel
+            let big = random(&[n, c, 2 * h, 2 * w], -1.0, 1.0, seed + 3);
+            check_gradients(&mut store, &[big], 8, &|t, v| ops::subsample2x(t, v[0]));
         }
 
         #[test]

@@ -4,8 +4,9 @@
 mod tensor_util;
 
 use pileseg::tensor::{
-    concat_channels, max_pool2d, max_pool2d_backward, max_unpool2d, split_channels, upsample_bilinear2x,
-    upsample_bilinear2x_backward, upsample_nearest2x, upsample_nearest2x_backward, Tensor,
+    concat_channels, max_pool2d, max_pool2d_backward, max_unpool2d, split_channels, subsample2x,
+    subsample2x_backward, upsample_bilinear2x, upsample_bilinear2x_backward, upsample_nearest2x,
+    upsample_nearest2x_backward, Tensor,
 };
 use proptest::prelude::*;
 use tensor_util::{check_fd, dot, random, rel_err};
@@ -81,6 +82,18 @@ proptest! {
             let (ox, oy, p) = (i % (2 * w), (i / (2 * w)) % (2 * h), i / (4 * h * w));
             prop_assert_eq!(*v, x.data()[(p * h + oy / 2) * w + ox / 2]);
         }
+        // subsampling the doubled map gives the odd pixels: here each source pixel again
+        let back = subsample2x(&near).unwrap();
+        prop_assert_eq!(back.data(), x.data());
+        let sub = subsample2x(&up).unwrap();
+        for (i, v) in sub.data().iter().enumerate() {
+            let (sx, sy, p) = (i % w, (i / w) % h, i / (h * w));
+            prop_assert_eq!(*v, up.data()[(p * 2 * h + 2 * sy + 1) * 2 * w + 2 * sx + 1]);
+        }
+        // and its backward is the adjoint: <S x, g> = <x, S* g>
+        let g = random(sub.shape(), seed ^ 7);
+        let adjoint = subsample2x_backward(&g).unwrap();
+        prop_assert!((dot(&sub, &g) - dot(&up, &adjoint)).abs() < 1e-3 * (1.0 + dot(&sub, &g).abs()));
     }
 }
 

@@ -69,6 +69,11 @@ pub struct TrainArgs {
     /// Working width and height of a new model, e.g. 320x256 (a multiple of 2^(levels − 1)).
     #[arg(long, value_delimiter = 'x', default_value = "160x128")]
     size: Vec<usize>,
+    /// Channels of a fine level at the full working size (0: none). With --init, the fine
+    /// level is added to the loaded model, whose working size doubles; without, --size is
+    /// the full size and the other levels work at half of it.
+    #[arg(long, default_value_t = 0)]
+    fine: usize,
     /// Click encoding of a new model: disk (the shipped model's) or translated (the paper's).
     #[arg(long, default_value = "disk")]
     click: String,
@@ -95,6 +100,7 @@ fn model_config(args: &TrainArgs) -> Result<FcnDolConfig> {
     let config = FcnDolConfig {
         widths: args.widths.clone(),
         blocks: args.blocks,
+        fine: args.fine,
         click,
         width,
         height,
@@ -143,6 +149,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
         Trainer::resume(&checkpoint, Some(args.epochs))?
     } else {
         let model = match &args.init {
+            Some(path) if args.fine > 0 => FcnDol::with_fine(&FcnDol::load(path)?, args.fine, args.seed)?,
             Some(path) => FcnDol::load(path)?,
             None => FcnDol::new(&model_config(&args)?, args.seed)?,
         };

@@ -32,6 +32,10 @@ impl ClickEncoding {
 /// Radius of the [`ClickEncoding::Disk`] distance map, as a fraction of the diagonal.
 pub const DISK_RADIUS_FRACTION: f32 = 0.1;
 
+fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
 /// The architecture of [`super::FcnDol`] and the resolution it works at.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FcnDolConfig {
@@ -44,6 +48,12 @@ pub struct FcnDolConfig {
     pub groups: usize,
     /// Click encoding.
     pub click: ClickEncoding,
+    /// Channels of the fine level, 0 for none. A fine level works at the full `width ×
+    /// height`: it sees the input there and refines the upsampled output of the other
+    /// levels, which then work at half that size (see [`super::net`]). Absent in the files
+    /// of models without one.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub fine: usize,
     /// Working width in pixels: every depth map is resized to `width × height`.
     pub width: usize,
     /// Working height in pixels.
@@ -62,6 +72,7 @@ impl Default for FcnDolConfig {
             blocks: 1,
             groups: 4,
             click: ClickEncoding::Disk,
+            fine: 0,
             width: 160,
             height: 128,
         }
@@ -79,9 +90,19 @@ impl FcnDolConfig {
         self.click.channels()
     }
 
-    /// The factor the working size must be a multiple of: `2^(levels − 1)`.
+    /// The factor the working size must be a multiple of: `2^(levels − 1)`, doubled by a
+    /// fine level.
     pub fn size_multiple(&self) -> usize {
-        1 << self.widths.len().saturating_sub(1)
+        (1 << self.widths.len().saturating_sub(1)) * if self.fine > 0 { 2 } else { 1 }
+    }
+
+    /// The size the coarse levels work at: `width × height`, halved by a fine level.
+    pub fn coarse_size(&self) -> (usize, usize) {
+        if self.fine > 0 {
+            (self.width / 2, self.height / 2)
+        } else {
+            (self.width, self.height)
+        }
     }
 
     /// Errors unless the configuration describes a buildable network.
@@ -91,8 +112,11 @@ impl FcnDolConfig {
         if self.widths.is_empty() || self.widths.contains(&0) {
             return bad(format!("widths {:?} must be non-empty and positive", self.widths));
         }
-        if self.groups == 0 || self.widths.iter().any(|w| w % self.groups != 0) {
-            return bad(format!("{} groups must divide every width {:?}", self.groups, self.widths));
+        if self.groups == 0 || self.widths.iter().chain(Some(&self.fine)).any(|w| w % self.groups != 0) {
+            return bad(format!(
+                "{} groups must divide every width {:?} and the fine level's {}",
+                self.groups, self.widths, self.fine
+            ));
         }
         if self.width == 0 || self.height == 0 || self.width % f != 0 || self.height % f != 0 {
             return bad(format!(

@@ -25,6 +25,29 @@ impl FcnDol {
         Ok(FcnDol { store, net })
     }
 
+    /// `base` with a fine level of `channels` added ([`FcnDolConfig::fine`]): the working
+    /// size doubles, every parameter of `base` is copied and the fine level is fresh from
+    /// `seed`. Its head starts at zero, so the new model's logits are at first exactly
+    /// `base`'s on the subsampled input, upsampled bilinearly.
+    pub fn with_fine(base: &FcnDol, channels: usize, seed: u64) -> Result<Self> {
+        let c = base.config();
+        if c.fine > 0 || channels == 0 {
+            return Err(Error::invalid(
+                "fine level",
+                format!("cannot add {channels} fine channels to a model with {} already", c.fine),
+            ));
+        }
+        let config = FcnDolConfig { fine: channels, width: 2 * c.width, height: 2 * c.height, ..c.clone() };
+        let mut model = FcnDol::new(&config, seed)?;
+        for (_, name, tensor) in base.store.iter() {
+            let id = model.store.id(name).ok_or_else(|| {
+                Error::invalid("fine level", format!("the new model lacks the base's tensor `{name}`"))
+            })?;
+            *model.store.get_mut(id) = tensor.clone();
+        }
+        Ok(model)
+    }
+
     /// The configuration.
     pub fn config(&self) -> &FcnDolConfig {
         self.net.config()

@@ -7,14 +7,25 @@
 //!   level's encoder output (an additive skip), then 3×3 conv → GroupNorm → ReLU;
 //! - head: 1×1 conv to 2 channels, channel 0 the contour logits, 1 the mask logits.
 //!
+//! With a fine level (`FcnDolConfig::fine` channels), the levels above see the input
+//! subsampled ×2 (its odd pixels: what a nearest resize to half the size reads), and the
+//! fine level works at the input's full size:
+//! - `relu(gn(conv3×3(input)))` plus the 2×2 stride-2 transposed conv of the top decoder
+//!   features, then 3×3 conv → GroupNorm → ReLU and one residual block;
+//! - a 1×1 head, initialised to zero, whose output *corrects* the coarse logits upsampled
+//!   bilinearly: `logits = up2(coarse) + head(fine)`.
+//!
+//! So a fine level added to a trained model starts as that model upsampled, and learns
+//! the boundaries that half the resolution cannot place (docs/training.md, finding 11).
+//!
 //! Convolutions followed by a GroupNorm have no bias (β plays its part). Parameter names
 //! follow PyTorch conventions (`enc0.entry.conv.weight`, `enc1.block0.b.norm.bias`,
-//! `dec0.up.weight`, `head.weight`).
+//! `dec0.up.weight`, `head.weight`; the fine level's under `fine.`).
 
 use super::FcnDolConfig;
 use crate::nn::layers::{Conv2d, ConvTranspose2d, GroupNorm};
 use crate::nn::{ops, ParamStore, Tape, Var};
-use crate::tensor::{Conv2dParams, ConvTranspose2dParams, Tensor, Workspace};
+use crate::tensor::{self, Conv2dParams, ConvTranspose2dParams, Tensor, Workspace};
 use crate::{Error, Result};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -114,6 +125,48 @@ struct Up {
     fuse: ConvNorm,
 }
 
+/// The full-resolution level (module documentation).
+#[derive(Clone, Debug)]
+struct Fine {
+    entry: ConvNorm,
+    up: ConvTranspose2d,
+    fuse: ConvNorm,
+    block: ResBlock,
+    head: Conv2d,
+}
+
+impl Fine {
+    fn new(store: &mut ParamStore, config: &FcnDolConfig, rng: &mut StdRng) -> Result<Self> {
+        let (f, g, s) = (config.fine, config.groups, Conv2dParams::same3x3());
+        let entry = ConvNorm::new(store, "fine.entry", (config.in_channels(), f), s, g, rng)?;
+        let up_shape = (config.widths[0], f, 2);
+        let up =
+            ConvTranspose2d::new(store, "fine.up", up_shape, ConvTranspose2dParams::stride(2), true, rng)?;
+        let fuse = ConvNorm::new(store, "fine.fuse", (f, f), s, g, rng)?;
+        let a = ConvNorm::new(store, "fine.block.a", (f, f), s, g, rng)?;
+        let b = ConvNorm::new(store, "fine.block.b", (f, f), s, g, rng)?;
+        let head = Conv2d::new(store, "fine.head", (f, OUT_CHANNELS, 1), Conv2dParams::default(), true, rng)?;
+        store.get_mut(head.weight).data_mut().fill(0.0);
+        if let Some(bias) = head.bias {
+            store.get_mut(bias).data_mut().fill(0.0);
+        }
+        Ok(Fine { entry, up, fuse, block: ResBlock { a, b }, head })
+    }
+
+    /// The logits at the input's size from the input `x`, the coarse top features `top`
+    /// and the coarse logits `coarse`.
+    fn forward(&self, tape: &mut Tape<'_>, x: Var, top: Var, coarse: Var) -> Result<Var> {
+        let e = self.entry.forward(tape, x, true)?;
+        let u = self.up.forward(tape, top, false)?;
+        let h = ops::add(tape, e, u)?;
+        let h = self.fuse.forward(tape, h, true)?;
+        let h = self.block.forward(tape, h)?;
+        let correction = self.head.forward(tape, h, false)?;
+        let up = ops::upsample_bilinear2x(tape, coarse)?;
+        ops::add(tape, up, correction)
+    }
+}
+
 /// The network's layers; parameters live in the [`ParamStore`] it was built with.
 #[derive(Clone, Debug)]
 pub struct Network {
@@ -121,6 +174,7 @@ pub struct Network {
     levels: Vec<Level>,
     ups: Vec<Up>,
     head: Conv2d,
+    fine: Option<Fine>,
 }
 
 /// Reusable buffers of [`Network::infer`]: after the first call at a size, none allocates.
@@ -131,6 +185,8 @@ pub struct NetworkBuffers {
     scratch: [Tensor; 3],
     dec: Tensor,
     out: Tensor,
+    half: Tensor,
+    fine: [Tensor; 4],
 }
 
 impl Default for NetworkBuffers {
@@ -142,6 +198,8 @@ impl Default for NetworkBuffers {
             scratch: [e(), e(), e()],
             dec: e(),
             out: e(),
+            half: e(),
+            fine: [e(), e(), e(), e()],
         }
     }
 }
@@ -192,7 +250,8 @@ impl Network {
         }
         let head =
             Conv2d::new(store, "head", (w[0], OUT_CHANNELS, 1), Conv2dParams::default(), true, &mut rng)?;
-        Ok(Network { config: config.clone(), levels, ups, head })
+        let fine = if config.fine > 0 { Some(Fine::new(store, config, &mut rng)?) } else { None };
+        Ok(Network { config: config.clone(), levels, ups, head, fine })
     }
 
     /// The configuration.
@@ -217,7 +276,7 @@ impl Network {
     pub fn forward(&self, tape: &mut Tape<'_>, x: Var) -> Result<Var> {
         self.check_input(tape.value(x).shape())?;
         let mut skips = Vec::with_capacity(self.levels.len());
-        let mut h = x;
+        let mut h = if self.fine.is_some() { ops::subsample2x(tape, x)? } else { x };
         for level in &self.levels {
             h = level.entry.forward(tape, h, true)?;
             for block in &level.blocks {
@@ -231,7 +290,11 @@ impl Network {
             let sum = ops::add(tape, u, skip)?;
             h = up.fuse.forward(tape, sum, true)?;
         }
-        self.head.forward(tape, h, false)
+        let coarse = self.head.forward(tape, h, false)?;
+        match &self.fine {
+            Some(fine) => fine.forward(tape, x, h, coarse),
+            None => Ok(coarse),
+        }
     }
 
     /// The forward with no tape into reused `buffers`: logits `[N, 2, H, W]`.
@@ -242,12 +305,19 @@ impl Network {
         buffers: &'b mut NetworkBuffers,
     ) -> Result<&'b Tensor> {
         self.check_input(x.shape())?;
-        let NetworkBuffers { ws, skips, scratch, dec, out } = buffers;
+        let NetworkBuffers { ws, skips, scratch, dec, out, half, fine: fine_buffers } = buffers;
         let levels = self.levels.len();
         skips.resize_with(levels, || Tensor::zeros(&[0]));
+        let coarse_input = match self.fine {
+            Some(_) => {
+                tensor::subsample2x_into(x, half)?;
+                &*half
+            }
+            None => x,
+        };
         for (l, level) in self.levels.iter().enumerate() {
             let (done, rest) = skips.split_at_mut(l);
-            let src = if l == 0 { x } else { &done[l - 1] };
+            let src = if l == 0 { coarse_input } else { &done[l - 1] };
             level.entry.infer(store, src, &mut rest[0], &mut scratch[0], ws, true)?;
             for block in &level.blocks {
                 block.infer(store, &mut rest[0], scratch, ws)?;
@@ -263,6 +333,16 @@ impl Network {
         }
         let last = if levels == 1 { &skips[0] } else { &*dec };
         self.head.infer_into(store, last, out, ws, false)?;
-        Ok(out)
+        let Some(fine) = &self.fine else { return Ok(out) };
+        let [h, tmp, up, logits] = fine_buffers;
+        fine.entry.infer(store, x, h, tmp, ws, true)?;
+        fine.up.infer_into(store, last, tmp, ws, false)?;
+        h.data_mut().iter_mut().zip(tmp.data()).for_each(|(v, &u)| *v += u);
+        fine.fuse.infer(store, h, up, tmp, ws, true)?;
+        fine.block.infer(store, up, scratch, ws)?;
+        fine.head.infer_into(store, up, h, ws, false)?;
+        tensor::upsample_bilinear2x_into(out, logits)?;
+        logits.data_mut().iter_mut().zip(h.data()).for_each(|(v, &c)| *v += c);
+        Ok(logits)
     }
 }

@@ -203,6 +203,11 @@ impl Segmenter {
         mask.data.iter_mut().zip(&self.cut_up.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
     }
 
+    /// The resampled 0/1 map of the last [`Segmenter::cut`] (before its cut at ½).
+    pub fn cut_resampled(&self) -> &Raster<f32> {
+        &self.cut_up
+    }
+
     /// The mask (0/1, the input's size) of the object clicked at `click`.
     pub fn segment(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<Raster<u8>> {
         let mut mask = Raster::filled(depth.width, depth.height, 0);

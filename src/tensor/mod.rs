@@ -29,6 +29,7 @@ pub use elementwise::{broadcast_shape, sigmoid, softplus};
 pub use gemm::{gemm, matmul, Parallelism};
 pub use pool::{max_pool2d, max_pool2d_backward, max_pool2d_into, max_unpool2d};
 pub use upsample::{
-    upsample_bilinear2x, upsample_bilinear2x_backward, upsample_nearest2x, upsample_nearest2x_backward,
+    subsample2x, subsample2x_backward, subsample2x_into, upsample_bilinear2x, upsample_bilinear2x_backward,
+    upsample_bilinear2x_into, upsample_nearest2x, upsample_nearest2x_backward,
 };
 pub use workspace::Workspace;

@@ -1,4 +1,5 @@
-//! ×2 upsampling, nearest and bilinear (`align_corners = false`, as PyTorch), with backward.
+//! ×2 upsampling, nearest and bilinear (`align_corners = false`, as PyTorch), and ×2
+//! subsampling (the odd pixels), each with its backward.
 
 use rayon::prelude::*;
 
@@ -59,10 +60,17 @@ fn taps(o: usize, len: usize) -> (usize, usize, f32) {
 
 /// Bilinear ×2 with `align_corners = false`: `[N, C, H, W]` to `[N, C, 2H, 2W]`.
 pub fn upsample_bilinear2x(input: &Tensor) -> Result<Tensor> {
+    let mut out = Tensor::zeros(&[0]);
+    upsample_bilinear2x_into(input, &mut out)?;
+    Ok(out)
+}
+
+/// [`upsample_bilinear2x`] into `out` (resized, its buffer reused).
+pub fn upsample_bilinear2x_into(input: &Tensor, out: &mut Tensor) -> Result<()> {
     let [n, c, h, w] = input.dims4("upsample_bilinear2x")?;
-    let mut out = Tensor::zeros(&[n, c, 2 * h, 2 * w]);
+    out.resize_to(&[n, c, 2 * h, 2 * w]);
     if out.is_empty() {
-        return Ok(out);
+        return Ok(());
     }
     let xt: Vec<_> = (0..2 * w).map(|x| taps(x, w)).collect();
     out.data_mut().par_chunks_mut(4 * h * w).zip(input.data().par_chunks(h * w)).for_each(|(o, plane)| {
@@ -76,7 +84,7 @@ pub fn upsample_bilinear2x(input: &Tensor) -> Result<Tensor> {
             }
         }
     });
-    Ok(out)
+    Ok(())
 }
 
 /// Backward of [`upsample_bilinear2x`]: each output gradient is spread back onto its four
@@ -106,6 +114,50 @@ pub fn upsample_bilinear2x_backward(grad_output: &Tensor) -> Result<Tensor> {
                 g[y1 * w + x1] += v * ly * lx;
             }
         }
+    });
+    Ok(grad)
+}
+
+/// ×2 subsampling: `[N, C, H, W]` (`H`, `W` even) to `[N, C, H/2, W/2]`, output `(y, x)`
+/// = input `(2y + 1, 2x + 1)`. The odd pixels are what a nearest-neighbour resize to half
+/// the size reads (`⌊(2x + 1)·W / (2 · W/2)⌋ = 2x + 1`), so a network fed the subsampled
+/// input sees what it would see at half the resolution.
+pub fn subsample2x(input: &Tensor) -> Result<Tensor> {
+    let mut out = Tensor::zeros(&[0]);
+    subsample2x_into(input, &mut out)?;
+    Ok(out)
+}
+
+/// [`subsample2x`] into `out` (resized, its buffer reused).
+pub fn subsample2x_into(input: &Tensor, out: &mut Tensor) -> Result<()> {
+    const OP: &str = "subsample2x";
+    let [n, c, h2, w2] = input.dims4(OP)?;
+    if h2 % 2 != 0 || w2 % 2 != 0 {
+        return Err(crate::Error::shape(OP, format!("input {:?} has odd height or width", input.shape())));
+    }
+    let (h, w) = (h2 / 2, w2 / 2);
+    out.resize_to(&[n, c, h, w]);
+    if out.is_empty() {
+        return Ok(());
+    }
+    out.data_mut().par_chunks_mut(w).zip(input.data().par_chunks(2 * w2)).for_each(|(o, rows)| {
+        let odd = &rows[w2..];
+        o.iter_mut().enumerate().for_each(|(x, v)| *v = odd[2 * x + 1]);
+    });
+    Ok(())
+}
+
+/// Backward of [`subsample2x`]: `grad_output` `[N, C, H, W]` scattered onto the odd pixels
+/// of a zero `[N, C, 2H, 2W]`.
+pub fn subsample2x_backward(grad_output: &Tensor) -> Result<Tensor> {
+    let [n, c, h, w] = grad_output.dims4("subsample2x_backward")?;
+    let mut grad = Tensor::zeros(&[n, c, 2 * h, 2 * w]);
+    if grad.is_empty() {
+        return Ok(grad);
+    }
+    grad.data_mut().par_chunks_mut(4 * w).zip(grad_output.data().par_chunks(w)).for_each(|(rows, g)| {
+        let odd = &mut rows[2 * w..];
+        g.iter().enumerate().for_each(|(x, &v)| odd[2 * x + 1] = v);
     });
     Ok(grad)
 }

@@ -18,4 +18,4 @@ pub use loss::{
     dual_objective, softplus_f32, weighted_logistic, weighted_logistic_channels, DualLossWeights,
 };
 pub use pool::{max_pool2d, max_unpool2d, PoolIndices};
-pub use upsample::{upsample_bilinear2x, upsample_nearest2x};
+pub use upsample::{subsample2x, upsample_bilinear2x, upsample_nearest2x};

@@ -1,5 +1,5 @@
-//! ×2 upsampling, nearest and bilinear (`align_corners = false`, as PyTorch); the
-//! backward of each is its adjoint, from the tensor kernels.
+//! ×2 upsampling, nearest and bilinear (`align_corners = false`, as PyTorch), and ×2
+//! subsampling; the backward of each is its adjoint, from the tensor kernels.
 
 use crate::nn::tape::{Tape, Var};
 use crate::tensor;
@@ -19,6 +19,15 @@ pub fn upsample_bilinear2x(tape: &mut Tape<'_>, x: Var) -> Result<Var> {
     let out = tensor::upsample_bilinear2x(tape.value(x))?;
     Ok(tape.record(&[x], out, move |_, g, sink| {
         sink.add(x, tensor::upsample_bilinear2x_backward(&g)?);
+        Ok(())
+    }))
+}
+
+/// ×2 subsampling of `[N, C, H, W]` (even sizes) to its odd pixels `[N, C, H/2, W/2]`.
+pub fn subsample2x(tape: &mut Tape<'_>, x: Var) -> Result<Var> {
+    let out = tensor::subsample2x(tape.value(x))?;
+    Ok(tape.record(&[x], out, move |_, g, sink| {
+        sink.add(x, tensor::subsample2x_backward(&g)?);
         Ok(())
     }))
 }
