@@ -2,9 +2,11 @@
 //! upsampled, its taped and tape-free forwards agree, its files round-trip while files
 //! without one keep their bytes, and training moves it.
 
+mod model_util;
+
+use model_util::{epoch_losses, taped_forward};
 use pileseg::model::synthetic::box_piles;
 use pileseg::model::{FcnDol, FcnDolConfig, NetworkBuffers, Phase, TrainOptions, Trainer};
-use pileseg::nn::Tape;
 use pileseg::tensor::{subsample2x, upsample_bilinear2x, Tensor};
 
 fn input(config: &FcnDolConfig, n: usize, seed: usize) -> Tensor {
@@ -48,12 +50,7 @@ fn taped_and_tape_free_forwards_agree_with_a_fine_level() {
     let w = model.store.get_mut(id);
     w.data_mut().iter_mut().enumerate().for_each(|(i, v)| *v = ((i * 37) % 11) as f32 / 10.0 - 0.5);
     let x = input(&config, 2, 5);
-    let taped = {
-        let mut tape = Tape::new(&model.store);
-        let v = tape.input_ref(&x);
-        let y = model.forward(&mut tape, v).unwrap();
-        tape.value(y).clone()
-    };
+    let taped = taped_forward(&model, &x);
     let mut buffers = NetworkBuffers::default();
     let free = model.infer(&x, &mut buffers).unwrap().clone();
     assert_eq!(free.shape(), &[2, 2, 48, 64]);
@@ -106,14 +103,7 @@ fn training_moves_the_fine_level_and_lowers_the_loss() {
         ..TrainOptions::default()
     };
     let mut trainer = Trainer::new(model, opts).unwrap();
-    let mut losses = Vec::new();
-    trainer
-        .run(&train, &[], &mut |e| {
-            if let pileseg::model::TrainEvent::Epoch(r) = e {
-                losses.push(r.train_loss)
-            }
-        })
-        .unwrap();
+    let losses = epoch_losses(&mut trainer, &train);
     assert!(losses.last().unwrap() < &(losses[0] * 0.9), "loss did not drop: {losses:?}");
     let store = &trainer.model.store;
     let head = store.get(store.id("fine.head.weight").unwrap());

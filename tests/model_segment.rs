@@ -1,6 +1,9 @@
 //! Inference: deterministic, no allocation growth after warm-up (same buffers), weights
 //! round-trip through safetensors with the config in the metadata, clear errors on bad input.
 
+mod model_util;
+
+use model_util::taped_forward;
 use pileseg::model::synthetic::box_pile;
 use pileseg::model::{ClickEncoding, FcnDol, FcnDolConfig, Segmenter};
 use pileseg::nn::read_weights;
@@ -82,7 +85,6 @@ fn bad_clicks_and_inputs_are_clear_errors() {
 #[test]
 fn taped_and_tape_free_forwards_agree() {
     use pileseg::model::NetworkBuffers;
-    use pileseg::nn::Tape;
     use pileseg::tensor::Tensor;
     for blocks in [1, 2] {
         let config = FcnDolConfig { blocks, ..FcnDolConfig::tiny() };
@@ -91,12 +93,7 @@ fn taped_and_tape_free_forwards_agree() {
         let n = 2 * c * 16 * 24;
         let data: Vec<f32> = (0..n).map(|i| ((i * 7919) % 101) as f32 / 50.0 - 1.0).collect();
         let x = Tensor::from_vec(&[2, c, 16, 24], data).unwrap();
-        let taped = {
-            let mut tape = Tape::new(&model.store);
-            let v = tape.input_ref(&x);
-            let y = model.forward(&mut tape, v).unwrap();
-            tape.value(y).clone()
-        };
+        let taped = taped_forward(&model, &x);
         let mut buffers = NetworkBuffers::default();
         let free = model.infer(&x, &mut buffers).unwrap();
         assert_eq!(taped.shape(), &[2, 2, 16, 24]);

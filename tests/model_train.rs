@@ -2,6 +2,9 @@
 //! constant predictor, the same seed gives the same weights, and a resumed run equals an
 //! uninterrupted one.
 
+mod model_util;
+
+use model_util::epoch_losses;
 use pileseg::model::synthetic::box_piles;
 use pileseg::model::{iou, FcnDol, FcnDolConfig, Phase, Segmenter, TrainOptions, Trainer};
 
@@ -24,14 +27,7 @@ fn tiny_model_beats_a_constant_predictor() {
     let test = box_piles(6, 9000, &config).unwrap();
     let opts = TrainOptions { phase: Phase::Mask, ..options(6, 7) };
     let mut trainer = Trainer::new(FcnDol::new(&config, 1).unwrap(), opts).unwrap();
-    let mut losses = Vec::new();
-    trainer
-        .run(&train, &[], &mut |e| {
-            if let pileseg::model::TrainEvent::Epoch(r) = e {
-                losses.push(r.train_loss)
-            }
-        })
-        .unwrap();
+    let losses = epoch_losses(&mut trainer, &train);
     assert!(losses.last().unwrap() < &(losses[0] * 0.8), "loss did not drop: {losses:?}");
     let mut seg = Segmenter::new(trainer.model.clone());
     seg.threshold = 0.5;
