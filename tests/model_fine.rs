@@ -90,6 +90,7 @@ fn fine_configs_validate_and_files_round_trip() {
 
 #[test]
 fn training_moves_the_fine_level_and_lowers_the_loss() {
+    // With border weights on the mask term, as the shipped fine level was trained.
     let base = FcnDol::new(&FcnDolConfig::tiny(), 1).unwrap();
     let model = FcnDol::with_fine(&base, 4, 2).unwrap();
     let train = box_piles(6, 300, model.config()).unwrap();
@@ -100,6 +101,7 @@ fn training_moves_the_fine_level_and_lowers_the_loss() {
         batch: 4,
         seed: 3,
         checkpoint_every: 0,
+        boundary_weight: 5.0,
         ..TrainOptions::default()
     };
     let mut trainer = Trainer::new(model, opts).unwrap();

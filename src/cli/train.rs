@@ -42,6 +42,10 @@ pub struct TrainArgs {
     /// λm, the weight of mask pixels in the mask term (paper: 1).
     #[arg(long, default_value_t = 1.0)]
     lambda_mask: f32,
+    /// w0 of the border weights of the mask term: pixels near the true boundary weigh up
+    /// to 1 + w0 (0: the paper's loss).
+    #[arg(long, default_value_t = 0.0)]
+    boundary_weight: f32,
     /// Samples per step.
     #[arg(long, default_value_t = 4)]
     batch: usize,
@@ -164,6 +168,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
             checkpoint_every: args.checkpoint_every,
             checkpoint: Some(checkpoint.clone()),
             lr_schedule: args.lr_schedule,
+            boundary_weight: args.boundary_weight,
             ..TrainOptions::default()
         };
         Trainer::new(model, options)?

@@ -161,6 +161,42 @@ pub fn encode_sample(
     }
 }
 
+/// The spread, in pixels of the working resolution, of [`boundary_weights`].
+pub const BOUNDARY_SIGMA: f32 = 2.0;
+
+/// Border weights of a mask target (`w × h`, 1 inside): `1 + w0 · exp(−(d − 1)² / 2σ²)`
+/// into `out`, `d` the distance from the pixel to the nearest pixel on the other side of
+/// the boundary (1 next to it, on either side; the image border is no boundary) and σ =
+/// [`BOUNDARY_SIGMA`]. After the border weights of U-Net (Ronneberger et al., 2015):
+/// most of a mask's wrong pixels lie within 1.5 px of the true boundary
+/// (docs/training.md, finding 11). Weighting a pixel's two terms alike leaves its
+/// calibrated probability where it was.
+pub fn boundary_weights(mask: &[f32], (w, h): (usize, usize), w0: f32, out: &mut [f32]) {
+    let inside: Vec<bool> = mask.iter().map(|&v| v > 0.5).collect();
+    let (din, dout) = (side_distance(&inside, (w, h), true), side_distance(&inside, (w, h), false));
+    for (i, o) in out.iter_mut().enumerate() {
+        let d = if inside[i] { din[i] } else { dout[i] };
+        *o = 1.0 + w0 * (-(d - 1.0).powi(2) / (2.0 * BOUNDARY_SIGMA * BOUNDARY_SIGMA)).exp();
+    }
+}
+
+/// For the pixels on side `side` of `inside` (`w × h`), the distance to the nearest pixel
+/// of the other side. The image is padded with `side` pixels far enough that the weight
+/// of [`boundary_weights`] has vanished there, so the border is no boundary.
+fn side_distance(inside: &[bool], (w, h): (usize, usize), side: bool) -> Vec<f32> {
+    const PAD: usize = (5.0 * BOUNDARY_SIGMA) as usize + 1;
+    let (pw, ph) = (w + 2 * PAD, h + 2 * PAD);
+    let data = (0..pw * ph)
+        .map(|i| {
+            let (x, y) = (i % pw, i / pw);
+            let within = x >= PAD && y >= PAD && x < w + PAD && y < h + PAD;
+            u8::from(if within { inside[(y - PAD) * w + x - PAD] == side } else { true })
+        })
+        .collect();
+    let dt = distance_transform(&Raster { width: pw, height: ph, data });
+    (0..w * h).map(|i| dt.data[(i / w + PAD) * pw + i % w + PAD]).collect()
+}
+
 /// A random training click on instance `id`: an interior pixel at least 2 px from its
 /// border when it has one, with valid depth (`None` if there is no such pixel at this size).
 pub fn random_click(scene: &TrainScene, id: u16, rng: &mut impl Rng) -> Option<(usize, usize)> {
@@ -170,6 +206,34 @@ pub fn random_click(scene: &TrainScene, id: u16, rng: &mut impl Rng) -> Option<(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn border_weights_peak_on_both_sides_of_the_boundary() {
+        // A 4×4 square in a 12×12 image.
+        let (w, h) = (12, 12);
+        let mask: Vec<f32> = (0..w * h)
+            .map(|i| f32::from(u8::from((4..8).contains(&(i % w)) && (4..8).contains(&(i / w)))))
+            .collect();
+        let mut out = vec![0.0; w * h];
+        boundary_weights(&mask, (w, h), 5.0, &mut out);
+        // Next to the boundary, inside (4, 5) and outside (3, 5): the full 1 + w0.
+        assert_eq!(out[5 * w + 4], 6.0);
+        assert_eq!(out[5 * w + 3], 6.0);
+        // Two pixels out (1, 5): d = 3, so 1 + 5 e^(−4/8).
+        assert!((out[5 * w + 1] - (1.0 + 5.0 * (-0.5f32).exp())).abs() < 1e-5);
+        // The image corner: d = 4√2 to the square's corner (the transform is exact), the
+        // image border being no boundary.
+        let d = 4.0 * 2f32.sqrt();
+        assert!((out[0] - (1.0 + 5.0 * (-(d - 1.0).powi(2) / 8.0).exp())).abs() < 1e-4, "{}", out[0]);
+        // A mask running off the image: at (0, 6) it is 6 px from its only boundary.
+        let half: Vec<f32> = (0..w * h).map(|i| f32::from(u8::from(i % w < 6))).collect();
+        boundary_weights(&half, (w, h), 5.0, &mut out);
+        assert!((out[6 * w] - (1.0 + 5.0 * (-25.0f32 / 8.0).exp())).abs() < 1e-5, "{}", out[6 * w]);
+        assert_eq!((out[6 * w + 5], out[6 * w + 6]), (6.0, 6.0));
+        // No weight: every pixel 1.
+        boundary_weights(&mask, (w, h), 0.0, &mut out);
+        assert!(out.iter().all(|&v| v == 1.0));
+    }
 
     #[test]
     fn augmentations_are_the_8_symmetries() {

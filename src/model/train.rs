@@ -11,7 +11,7 @@
 //! IoU of one most-interior click per graspable instance (threshold 0.8) and contour F.
 
 use super::checkpoint::{load_checkpoint, save_checkpoint};
-use super::samples::{encode_sample, random_click, Augment, TrainScene};
+use super::samples::{boundary_weights, encode_sample, random_click, Augment, TrainScene};
 use super::validate::{validate, Validation};
 use super::FcnDol;
 use crate::nn::ops::weighted_logistic_channels;
@@ -76,6 +76,11 @@ pub struct TrainOptions {
     /// How the learning rate changes over the run (absent in older checkpoints: constant).
     #[serde(default)]
     pub lr_schedule: LrScheduleKind,
+    /// `w0` of the border weights of the mask term ([`boundary_weights`]): mask pixels
+    /// near the true boundary count up to `1 + w0` times. 0 (the paper's loss, and older
+    /// checkpoints) weighs every pixel the same.
+    #[serde(default)]
+    pub boundary_weight: f32,
 }
 
 /// The learning-rate schedule of a run, a function of the step within the whole run.
@@ -128,6 +133,7 @@ impl Default for TrainOptions {
             checkpoint_every: 50,
             checkpoint: None,
             lr_schedule: LrScheduleKind::Constant,
+            boundary_weight: 0.0,
         }
     }
 }
@@ -289,7 +295,14 @@ impl Trainer {
         };
         let mut valid = vec![contour_on; 2 * n * w * h];
         for s in 0..n {
-            valid[(2 * s + 1) * w * h..(2 * s + 2) * w * h].fill(mask_on);
+            let plane = (2 * s + 1) * w * h..(2 * s + 2) * w * h;
+            if o.boundary_weight > 0.0 {
+                let mask = &targets.data()[plane.clone()];
+                boundary_weights(mask, (w, h), o.boundary_weight, &mut valid[plane.clone()]);
+                valid[plane].iter_mut().for_each(|v| *v *= mask_on);
+            } else {
+                valid[plane].fill(mask_on);
+            }
         }
         let valid = Tensor::from_vec(&[n, 2, h, w], valid)?;
         let (loss, mut grads) = {
