@@ -1,4 +1,4 @@
-//! The Winograd path (stride-1 3×3 layers with ≥ 16 channels): forward, fused bias/ReLU,
+//! The Winograd path (stride-1 3×3 layers with ≥ 8 channels): forward, fused bias/ReLU,
 //! input and weight gradients against direct loops, its accuracy per variant, and buffer reuse.
 
 mod tensor_util;
@@ -10,8 +10,10 @@ use pileseg::tensor::{
 use tensor_util::{conv2d_naive, conv_transpose2d_naive, random, rel_err};
 
 /// Layers the automatic choice sends to Winograd (the variant given): sizes that are not multiples of the tile, paddings 0..2, channel
-/// counts that are not multiples of 16, batch 1 and several.
-const CASES: [(usize, usize, usize, usize, usize, usize, ConvAlgo); 5] = [
+/// counts that are not multiples of 16 (down to the 8 of a fine level), batch 1 and several.
+const CASES: [(usize, usize, usize, usize, usize, usize, ConvAlgo); 7] = [
+    (2, 8, 8, 40, 36, 1, ConvAlgo::WinogradF4),
+    (1, 8, 12, 64, 48, 1, ConvAlgo::WinogradF4),
     (4, 16, 16, 26, 22, 1, ConvAlgo::WinogradF4),
     (4, 17, 20, 25, 23, 0, ConvAlgo::WinogradF4),
     (8, 16, 33, 16, 16, 1, ConvAlgo::WinogradF2),

@@ -161,7 +161,7 @@ pub fn conv2d_into(
 /// How [`conv2d_into_with`] computes a convolution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ConvAlgo {
-    /// Winograd for stride-1 3×3 layers with ≥ 16 channels in and out: F(4×4) when an
+    /// Winograd for stride-1 3×3 layers with ≥ 8 channels in and out: F(4×4) when an
     /// image has ≥ 32 output tiles of 4×4 and the batch ≥ 128, else F(2×2) when an image
     /// has ≥ 32 tiles of 2×2 and the batch ≥ 512; otherwise im2col + GEMM (so small
     /// batch-1 maps, e.g. 1×64×32×32, use im2col with a GEMM over both cores).

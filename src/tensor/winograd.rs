@@ -38,9 +38,11 @@ pub(crate) fn fits(g: &ColGeom) -> bool {
 
 /// Whether a convolution with geometry `g` over `batch` images takes the Winograd path,
 /// and with which tiling. Small tile counts make the per-position GEMMs too thin (and
-/// leave cores idle), so they go to im2col + GEMM instead.
+/// leave cores idle), so they go to im2col + GEMM instead. From 8 channels up Winograd
+/// wins: at 8 → 8 on 320×256 im2col's 9-fold copy of the input dominates (a fine
+/// level's click, 37 → 31 ms on one core).
 pub(crate) fn choose(g: &ColGeom, batch: usize, cin: usize, cout: usize) -> Option<WinogradVariant> {
-    if !fits(g) || cin < 16 || cout < 16 {
+    if !fits(g) || cin < 8 || cout < 8 {
         return None;
     }
     let per_image = |m: usize| g.ho.div_ceil(m) * g.wo.div_ceil(m);
