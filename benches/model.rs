@@ -1,14 +1,16 @@
-//! Click latency of the shipped architecture: `model/segment_320x240` and
+//! Click latency of the shipped weights (`assets/fcn_dol.safetensors`, so whatever
+//! architecture ships is what is measured): `model/segment_320x240` and
 //! `model/segment_640x480` (one click on a depth map of that size, buffers warm, the mask
 //! cut included), and `model/segment_320x240_views4` (`--views 4`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pileseg::model::synthetic::box_pile;
-use pileseg::model::{FcnDol, FcnDolConfig, Segmenter};
+use pileseg::model::{FcnDol, Segmenter};
 
 fn bench_segment(c: &mut Criterion) {
     let mut group = c.benchmark_group("model");
-    let model = FcnDol::new(&FcnDolConfig::default(), 1).expect("default config builds");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/fcn_dol.safetensors");
+    let model = FcnDol::load(path).expect("the shipped weights load");
     for (w, h) in [(320, 240), (640, 480)] {
         let (depth, _, _) = box_pile(w, h, 12, 7);
         let mut seg = Segmenter::new(model.clone());
