@@ -70,7 +70,8 @@ pub struct TrainArgs {
     /// Residual blocks per level of a new model.
     #[arg(long, default_value_t = 1)]
     blocks: usize,
-    /// Working width and height of a new model, e.g. 320x256 (a multiple of 2^(levels − 1)).
+    /// Working width and height of a new model, e.g. 320x256 (a multiple of 2^(levels − 1),
+    /// of 2^levels with --fine).
     #[arg(long, value_delimiter = 'x', default_value = "160x128")]
     size: Vec<usize>,
     /// Channels of a fine level at the full working size (0: none). With --init, the fine
