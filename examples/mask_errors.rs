@@ -8,6 +8,8 @@
 //! - the wrong pixels by their distance to the true boundary, and the IoU the masks would
 //!   reach if every wrong pixel within 1.5 px (2.5 px) of it were right: the ceiling of a
 //!   perfect boundary refinement;
+//! - the IoU of the true masks eroded and dilated by one pixel (4-neighbourhood): what
+//!   a mask exact but for one pixel of boundary all around would score;
 //! - the IoU by instance area and the worst clicks;
 //! - the IoU after each post-processing of the probability maps: the connected component
 //!   holding the click with its holes filled; that grown into probabilities ≥ 0.5; that
@@ -120,6 +122,7 @@ fn main() -> pileseg::Result<()> {
     let threshold = seg.threshold;
     let mut variants: Vec<Tally> = VARIANTS.iter().map(|_| Tally::default()).collect();
     let mut fixed = [Tally::default(), Tally::default()];
+    let mut shifted = [Tally::default(), Tally::default()];
     let mut bands = [0usize; 4];
     let mut by_area: Vec<(usize, f64)> = Vec::new();
     let mut worst: Vec<(f64, String)> = Vec::new();
@@ -144,6 +147,10 @@ fn main() -> pileseg::Result<()> {
                 let m: Vec<bool> = (0..w * h).map(|i| if dist(i) <= limit { t[i] } else { cut[i] }).collect();
                 fixed[k].add(iou(&to_raster(&m, w, h), &truth));
             }
+            let not_t: Vec<bool> = t.iter().map(|&v| !v).collect();
+            let eroded: Vec<bool> = dilate(&not_t, w, h).iter().map(|&v| !v).collect();
+            shifted[0].add(iou(&to_raster(&eroded, w, h), &truth));
+            shifted[1].add(iou(&to_raster(&dilate(&t, w, h), w, h), &truth));
             let p = &seg.mask_probability().data;
             let c = &seg.contour_probability().data;
             let mut seed = vec![false; w * h];
@@ -182,6 +189,11 @@ fn main() -> pileseg::Result<()> {
             f.matched_sum / f.matched.max(1) as f64
         );
     }
+    println!(
+        "the true masks eroded by 1 px: avg best IoU {:.3}; dilated by 1 px: {:.3}",
+        shifted[0].matched_sum / shifted[0].matched.max(1) as f64,
+        shifted[1].matched_sum / shifted[1].matched.max(1) as f64
+    );
     for (name, t) in VARIANTS.iter().zip(&variants) {
         println!(
             "{name:>16}: {} matched, avg best IoU {:.4}, over all {:.4}",
