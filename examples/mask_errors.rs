@@ -207,6 +207,9 @@ fn main() -> pileseg::Result<()> {
         let scores: Vec<f64> =
             by_area.iter().filter(|(a, _)| *a >= b[0] && *a < b[1]).map(|&(_, s)| s).collect();
         let matched: Vec<f64> = scores.iter().copied().filter(|&s| s > 0.5).collect();
+        if scores.is_empty() {
+            continue;
+        }
         println!(
             "area [{}, {}) px: {} clicks, {} matched, avg best IoU {:.3}",
             b[0],
