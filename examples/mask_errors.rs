@@ -15,7 +15,7 @@
 //!   holding the click with its holes filled; that grown into probabilities ≥ 0.5; that
 //!   cut by the contour map (the region around the click bounded by contour probability ≥
 //!   0.7, dilated by 2 px); and the resampled cut filtered by a joint bilateral filter on
-//!   the depth (radius 3 px, σ 50 depth units).
+//!   the depth (radius 3 px, σ 1 cm).
 
 use pileseg::data::folder::scene_dirs;
 use pileseg::data::read_scene;
@@ -161,7 +161,7 @@ fn main() -> pileseg::Result<()> {
             let open: Vec<bool> = c.iter().map(|&v| v < 0.7).collect();
             let region = dilate(&dilate(&grow(&seed, &open, w, h), w, h), w, h);
             let capped: Vec<bool> = region.iter().zip(&cut).map(|(&a, &b)| a && b).collect();
-            let smooth = bilateral(&seg.cut_resampled().data, &scene.depth.data, w, h, 3, 50.0);
+            let smooth = bilateral(&seg.cut_resampled().data, &scene.depth.data, w, h, 3, 0.01);
             for (tally, m) in variants.iter_mut().zip([&cut, &component, &hysteresis, &capped, &smooth]) {
                 tally.add(iou(&to_raster(m, w, h), &truth));
             }
