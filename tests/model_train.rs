@@ -4,7 +4,7 @@
 
 mod model_util;
 
-use model_util::epoch_losses;
+use model_util::{epoch_losses, weights};
 use pileseg::model::synthetic::box_piles;
 use pileseg::model::{iou, FcnDol, FcnDolConfig, Phase, Segmenter, TrainOptions, Trainer};
 
@@ -68,9 +68,40 @@ fn same_seed_same_weights_and_resume_continues_exactly() {
     let again = train_quick(2, None, false);
     let first_half = train_quick(1, Some(ckpt.clone()), false);
     let resumed = train_quick(2, Some(ckpt.clone()), true);
-    let data = |m: &FcnDol| m.store.iter().flat_map(|(_, _, t)| t.data().to_vec()).collect::<Vec<f32>>();
-    assert_eq!(data(&straight), data(&again), "same seed, different weights");
-    assert_ne!(data(&first_half), data(&straight));
-    assert_eq!(data(&resumed), data(&straight), "resumed run differs from the uninterrupted one");
+    assert_eq!(weights(&straight), weights(&again), "same seed, different weights");
+    assert_ne!(weights(&first_half), weights(&straight));
+    assert_eq!(weights(&resumed), weights(&straight), "resumed run differs from the uninterrupted one");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_stopped_early_and_resumed_equals_the_whole_run() {
+    // With a cosine schedule the learning rate of every step depends on the total epochs:
+    // stopping after epoch 1 of 2 must keep the schedule of 2, so that resuming ends
+    // exactly where the whole run does.
+    let dir = std::env::temp_dir().join(format!("pileseg_model_stop_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let ckpt = dir.join("run.ckpt.safetensors");
+    let config = FcnDolConfig::tiny();
+    let train = box_piles(3, 500, &config).unwrap();
+    let opts = |checkpoint| TrainOptions {
+        checkpoint,
+        lr_schedule: pileseg::model::LrScheduleKind::Cosine,
+        ..options(2, 3)
+    };
+    let mut whole = Trainer::new(FcnDol::new(&config, 5).unwrap(), opts(None)).unwrap();
+    whole.run(&train, &[], &mut |_| {}).unwrap();
+    let mut stopped = Trainer::new(FcnDol::new(&config, 5).unwrap(), opts(Some(ckpt.clone()))).unwrap();
+    stopped.stop_after = Some(1);
+    stopped.run(&train, &[], &mut |_| {}).unwrap();
+    assert_eq!((stopped.state.epoch, stopped.state.options.epochs), (1, 2));
+    let mut resumed = Trainer::resume(&ckpt, None).unwrap();
+    resumed.run(&train, &[], &mut |_| {}).unwrap();
+    assert_ne!(weights(&stopped.model), weights(&whole.model));
+    assert_eq!(
+        weights(&resumed.model),
+        weights(&whole.model),
+        "stopped and resumed differs from the whole run"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

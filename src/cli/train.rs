@@ -61,6 +61,10 @@ pub struct TrainArgs {
     /// Steps between checkpoints.
     #[arg(long, default_value_t = 50)]
     checkpoint_every: usize,
+    /// Stop after this many epochs in all, the learning-rate schedule still spanning
+    /// --epochs (a later --resume goes on).
+    #[arg(long)]
+    stop_after_epoch: Option<usize>,
     /// Continue the run saved in the checkpoint.
     #[arg(long)]
     resume: bool,
@@ -174,6 +178,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
         };
         Trainer::new(model, options)?
     };
+    trainer.stop_after = args.stop_after_epoch;
     let config = trainer.model.config().clone();
     let scenes = load_scenes(&args, &config, global.quiet)?;
     let n_val =

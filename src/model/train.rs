@@ -200,6 +200,10 @@ pub struct Trainer {
     opt: Adam,
     /// The run's state.
     pub state: TrainState,
+    /// Stop once this many epochs are done, short of `options.epochs` (whose count the
+    /// learning-rate schedule still spans); `None` runs them all. Not saved: a run
+    /// resumed without it goes on to the end.
+    pub stop_after: Option<usize>,
 }
 
 fn mix(seed: u64, a: u64, b: u64) -> u64 {
@@ -229,7 +233,7 @@ impl Trainer {
             history: Vec::new(),
             adam_steps: Vec::new(),
         };
-        Ok(Trainer { model, opt, state })
+        Ok(Trainer { model, opt, state, stop_after: None })
     }
 
     /// Resumes the run saved at `path`; `epochs` (if given) replaces the total.
@@ -241,7 +245,7 @@ impl Trainer {
             state.options.epochs = e;
         }
         state.options.checkpoint = Some(path.to_path_buf());
-        Ok(Trainer { model, opt, state })
+        Ok(Trainer { model, opt, state, stop_after: None })
     }
 
     /// The epoch's samples `(scene, instance)` in their shuffled order.
@@ -347,7 +351,7 @@ impl Trainer {
         let started = Instant::now();
         let (mut samples_done, batch) = (0usize, self.state.options.batch);
         let epochs = self.state.options.epochs;
-        while self.state.epoch < epochs {
+        while self.state.epoch < epochs.min(self.stop_after.unwrap_or(usize::MAX)) {
             let epoch = self.state.epoch;
             let order = self.epoch_order(train, epoch);
             let batches = order.len().div_ceil(batch);

@@ -25,3 +25,8 @@ pub fn taped_forward(model: &FcnDol, x: &Tensor) -> Tensor {
     let y = model.forward(&mut tape, v).unwrap();
     tape.value(y).clone()
 }
+
+/// Every parameter of `model`, in registration order.
+pub fn weights(model: &FcnDol) -> Vec<f32> {
+    model.store.iter().flat_map(|(_, _, t)| t.data().to_vec()).collect()
+}
