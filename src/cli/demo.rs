@@ -48,10 +48,16 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
         .max_by(|a, b| dt_depth(a.0).total_cmp(&dt_depth(b.0)))
         .ok_or_else(|| pileseg::Error::invalid("demo scene", "no graspable object"))?;
     let mut seg = Segmenter::new(FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?);
-    seg.segment(&view.depth, click)?; // warm-up: buffers are sized on the first click
-    let start = Instant::now();
-    let mask = seg.segment(&view.depth, click)?;
-    let latency_ms = start.elapsed().as_secs_f64() * 1e3;
+    let mut mask = seg.segment(&view.depth, click)?; // warm-up: buffers are sized on the first click
+                                                     // The median of a few clicks: one is at the mercy of whatever else the machine does.
+    let mut times_ms: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            seg.segment_into(&view.depth, click, &mut mask).map(|()| start.elapsed().as_secs_f64() * 1e3)
+        })
+        .collect::<pileseg::Result<_>>()?;
+    times_ms.sort_by(f64::total_cmp);
+    let latency_ms = times_ms[times_ms.len() / 2];
     let score = iou(&mask, &view.mask(id));
     std::fs::create_dir_all(&args.out).map_err(|e| pileseg::Error::io(&args.out, e))?;
     let out = |name: &str| args.out.join(name);
@@ -71,7 +77,10 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
     );
     println!("clicked object {id} ({name}) at ({}, {})", click.0, click.1);
     println!("IoU vs exact mask: {score:.3}");
-    println!("click latency: {latency_ms:.1} ms ({}x{} input)", view.depth.width, view.depth.height);
+    println!(
+        "click latency: {latency_ms:.1} ms (median of 5, {}x{} input)",
+        view.depth.width, view.depth.height
+    );
     println!(
         "wrote {}/{{ir,depth,contours,overlay,mask}}.png in {:.1} s total",
         args.out.display(),

@@ -61,11 +61,15 @@ pub struct FcnDolConfig {
 }
 
 impl Default for FcnDolConfig {
-    /// The shipped configuration: 160×128, five levels of widths 16-32-48-64-64, one block
-    /// per level, the disk click encoding (it learned masks about ten times faster than the
-    /// translated copy in our ablation, docs/training.md). The fifth level doubles the
+    /// The shipped model's coarse levels: 160×128, five levels of widths 16-32-48-64-64,
+    /// one block per level, the disk click encoding (it learned masks about ten times
+    /// faster than the translated copy in our ablation, docs/training.md). The shipped
+    /// model adds a fine level of 8 channels to these ([`FcnDol::with_fine`]), so it works
+    /// at 320×256. The fifth level doubles the
     /// receptive field of session 2's four (16-32-48-48 at 160×120), whose masks faded
     /// towards the far ends of long objects; five levels need a multiple of 16, hence 128.
+    ///
+    /// [`FcnDol::with_fine`]: super::FcnDol::with_fine
     fn default() -> Self {
         FcnDolConfig {
             widths: vec![16, 32, 48, 64, 64],
