@@ -48,8 +48,9 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
         .max_by(|a, b| dt_depth(a.0).total_cmp(&dt_depth(b.0)))
         .ok_or_else(|| pileseg::Error::invalid("demo scene", "no graspable object"))?;
     let mut seg = Segmenter::new(FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?);
-    let mut mask = seg.segment(&view.depth, click)?; // warm-up: buffers are sized on the first click
-                                                     // The median of a few clicks: one is at the mercy of whatever else the machine does.
+    // Warm-up: buffers are sized on the first click. Then the median of a few clicks: one
+    // alone is at the mercy of whatever else the machine does.
+    let mut mask = seg.segment(&view.depth, click)?;
     let mut times_ms: Vec<f64> = (0..5)
         .map(|_| {
             let start = Instant::now();
