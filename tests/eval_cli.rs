@@ -1,25 +1,17 @@
 //! `pileseg eval contours` and `pileseg eval instances` run as a user would: JSON layout,
 //! exit codes, and errors that name the file.
 
+mod cli_util;
+
+use cli_util::{arg, pileseg};
 use pileseg::io::{write_gray16, write_gray8};
 use pileseg::Raster;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pileseg-eval-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn pileseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pileseg")).args(args).output().unwrap()
-}
-
-fn arg(p: &Path) -> &str {
-    p.to_str().unwrap()
+    cli_util::scratch("eval-cli", name)
 }
 
 /// `pileseg --quiet eval KIND --pred P --gt G --json J EXTRA…`.

@@ -15,9 +15,11 @@ use std::path::{Path, PathBuf};
 /// Arguments of `pileseg train`.
 #[derive(Args)]
 pub struct TrainArgs {
-    /// Dataset root (scene folders with scene.json).
+    /// Dataset root (scene folders with scene.json). Repeat it to train on several roots:
+    /// their scenes in the order given, each root's in name order, so the validation
+    /// scenes (the last ones) come from the last root.
     #[arg(long, required_unless_present = "synthetic")]
-    data: Option<PathBuf>,
+    data: Vec<PathBuf>,
     /// Where the final weights go (safetensors).
     #[arg(long)]
     out: PathBuf,
@@ -135,8 +137,10 @@ fn load_scenes(args: &TrainArgs, config: &FcnDolConfig, quiet: bool) -> Result<V
     if let Some(n) = args.synthetic {
         return box_piles(n, args.seed.wrapping_add(1_000_000), config);
     }
-    let root = args.data.as_ref().expect("clap requires --data without --synthetic");
-    let mut dirs = scene_dirs(root)?;
+    let mut dirs = Vec::new();
+    for root in &args.data {
+        dirs.extend(scene_dirs(root)?);
+    }
     dirs.truncate(args.max_scenes.unwrap_or(usize::MAX));
     let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
     bar.set_message("loading scenes");
