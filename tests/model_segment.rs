@@ -4,8 +4,9 @@
 mod model_util;
 
 use model_util::taped_forward;
+use pileseg::model::phases::click_in_phase;
 use pileseg::model::synthetic::box_pile;
-use pileseg::model::{ClickEncoding, FcnDol, FcnDolConfig, Segmenter};
+use pileseg::model::{ClickEncoding, FcnDol, FcnDolConfig, Phases, Segmenter};
 use pileseg::nn::read_weights;
 use pileseg::{Error, Raster};
 
@@ -126,6 +127,7 @@ fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
     let mut sorted = p.data.clone();
     sorted.sort_by(f32::total_cmp);
     let mut seg = Segmenter::new(model);
+    seg.set_phases(Phases::One);
     seg.threshold = sorted[sorted.len() / 2];
     let mask = seg.segment(&depth, click).unwrap();
     let ones = mask.data.iter().filter(|&&m| m == 1).count();
@@ -185,4 +187,57 @@ fn views_average_the_mirrored_runs() {
     // And the views change the answer: a random network is not mirror-equivariant.
     single.run(&depth, click).unwrap();
     assert_ne!(single.mask_probability(), seg.mask_probability());
+}
+
+/// Bilinear sample of the `w × h` plane `p` at continuous `(u, v)` (pixel centres at
+/// integers), edges clamped.
+fn bilinear(p: &Raster<f32>, u: f32, v: f32) -> f32 {
+    let (u, v) = (u.clamp(0.0, (p.width - 1) as f32), v.clamp(0.0, (p.height - 1) as f32));
+    let (x0, y0) = (u.floor() as usize, v.floor() as usize);
+    let (x1, y1) = ((x0 + 1).min(p.width - 1), (y0 + 1).min(p.height - 1));
+    let (tx, ty) = (u - x0 as f32, v - y0 as f32);
+    let top = *p.get(x0, y0) * (1.0 - tx) + *p.get(x1, y0) * tx;
+    let bottom = *p.get(x0, y1) * (1.0 - tx) + *p.get(x1, y1) * tx;
+    top * (1.0 - ty) + bottom * ty
+}
+
+#[test]
+fn four_phases_average_the_runs_on_each_quarter_of_the_pixels() {
+    // At twice the working size the four phases read the input pixels (2x + i, 2y + j),
+    // i, j in {0, 1}. Each phase must be the single run on that subsampled map, resampled
+    // back so that its working pixel (x, y) sits on input pixel (2x + i, 2y + j).
+    let config = FcnDolConfig::tiny();
+    let (cw, ch) = (config.width, config.height);
+    let model = FcnDol::new(&config, 6).unwrap();
+    let (depth, _, _) = box_pile(2 * cw, 2 * ch, 5, 8);
+    let click = (cw + 3, ch - 2);
+    assert!(*depth.get(click.0, click.1) > 0.0, "the test needs a valid click");
+    let mut single = Segmenter::new(model.clone());
+    let mut want = vec![0.0f32; 4 * cw * ch];
+    for (qx, qy) in [(-1i64, -1i64), (1, -1), (-1, 1), (1, 1)] {
+        let (i, j) = (usize::from(qx > 0), usize::from(qy > 0));
+        let small = Raster {
+            width: cw,
+            height: ch,
+            data: (0..cw * ch).map(|k| *depth.get(2 * (k % cw) + i, 2 * (k / cw) + j)).collect(),
+        };
+        let c = click_in_phase(click, (2 * cw, 2 * ch), (cw, ch), (qx, qy));
+        assert!(*small.get(c.0, c.1) > 0.0, "the click must be valid in every phase");
+        single.run(&small, c).unwrap();
+        let p = single.mask_probability();
+        for (k, w) in want.iter_mut().enumerate() {
+            let (x, y) = ((k % (2 * cw)) as f32, (k / (2 * cw)) as f32);
+            *w += bilinear(p, (x - i as f32) / 2.0, (y - j as f32) / 2.0) / 4.0;
+        }
+    }
+    let mut seg = Segmenter::new(model);
+    seg.run(&depth, click).unwrap();
+    assert_eq!(seg.phases(), Phases::Auto);
+    let got = seg.mask_probability().clone();
+    let worst = got.data.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "largest difference {worst}");
+    // One phase is a different answer, and at the working size Auto samples once.
+    seg.set_phases(Phases::One);
+    seg.run(&depth, click).unwrap();
+    assert_ne!(seg.mask_probability(), &got);
 }

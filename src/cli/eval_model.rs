@@ -3,7 +3,7 @@
 use super::Global;
 use clap::Args;
 use indicatif::ProgressBar;
-use pileseg::model::{Evaluation, FcnDol, SeedProtocol, Segmenter, TrainScene};
+use pileseg::model::{Evaluation, FcnDol, Phases, SeedProtocol, Segmenter, TrainScene};
 use pileseg::{Error, Result};
 use std::path::PathBuf;
 
@@ -29,6 +29,10 @@ pub struct EvalModelArgs {
     /// up-down mirrors) views of the input.
     #[arg(long, default_value_t = 1)]
     views: usize,
+    /// Sub-pixel phases of an input larger than the model's working size: auto (four when
+    /// the input is at least 1.5x the working size along both axes), 1 or 4.
+    #[arg(long, default_value = "auto")]
+    phases: Phases,
     /// The report.
     #[arg(long)]
     json: PathBuf,
@@ -44,6 +48,7 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
     seg.threshold = args.threshold;
     seg.set_views(args.views)?;
+    seg.set_phases(args.phases);
     let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
     let mut evaluation = Evaluation::default();
     for dir in &dirs {

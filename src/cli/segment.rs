@@ -2,7 +2,7 @@
 
 use super::Global;
 use clap::Args;
-use pileseg::model::{depth_from_codes, FcnDol, Segmenter};
+use pileseg::model::{depth_from_codes, FcnDol, Phases, Segmenter};
 use pileseg::{Error, Raster, Result};
 use std::path::PathBuf;
 
@@ -25,6 +25,10 @@ pub struct SegmentArgs {
     /// up-down mirrors) views of the input.
     #[arg(long, default_value_t = 1)]
     views: usize,
+    /// Sub-pixel phases of an input larger than the model's working size: auto (four when
+    /// the input is at least 1.5x the working size along both axes), 1 or 4.
+    #[arg(long, default_value = "auto")]
+    phases: Phases,
     /// The mask PNG (8-bit, 255 inside).
     #[arg(long)]
     out: PathBuf,
@@ -69,6 +73,7 @@ pub fn run(_global: &Global, args: SegmentArgs) -> Result<()> {
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
     seg.threshold = args.threshold;
     seg.set_views(args.views)?;
+    seg.set_phases(args.phases);
     let mask = seg.segment(&depth, args.click).map_err(|e| match e {
         Error::InvalidInput { what, msg } => {
             Error::invalid(format!("{what} on {}", args.depth.display()), msg)

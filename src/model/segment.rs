@@ -18,6 +18,7 @@ use super::encode::{
     centre_shift, encode_input, is_valid_depth, resize_bilinear, resize_nearest, to_working, translate,
 };
 use super::net::NetworkBuffers;
+use super::phases::{add_resampled, click_in_phase, sample_phase, Phases};
 use super::{ClickEncoding, FcnDol};
 use crate::nn::ops::sigmoid_f32;
 use crate::tensor::Tensor;
@@ -50,6 +51,11 @@ pub struct Segmenter {
     contour_prob: Raster<f32>,
     work_cut: Vec<f32>,
     cut_up: Raster<f32>,
+    phases: Phases,
+    /// The phase shifts of the last run.
+    shifts: &'static [(i64, i64)],
+    /// The working-resolution click of each phase of the last run.
+    work_clicks: [(usize, usize); 4],
 }
 
 impl Segmenter {
@@ -74,6 +80,9 @@ impl Segmenter {
             contour_prob: Raster::filled(0, 0, 0.0),
             work_cut: vec![0.0; hw],
             cut_up: Raster::filled(0, 0, 0.0),
+            phases: Phases::Auto,
+            shifts: Phases::One.shifts((1, 1), (1, 1)),
+            work_clicks: [(0, 0); 4],
         }
     }
 
@@ -99,6 +108,17 @@ impl Segmenter {
         self.views
     }
 
+    /// How inputs larger than the working size are sampled ([`Phases`]; default
+    /// [`Phases::Auto`]). The batch is phases × views.
+    pub fn set_phases(&mut self, phases: Phases) {
+        self.phases = phases;
+    }
+
+    /// The phase setting ([`Segmenter::set_phases`]).
+    pub fn phases(&self) -> Phases {
+        self.phases
+    }
+
     /// Runs the network for a click at pixel `(x, y)` of `depth`; afterwards
     /// [`Segmenter::mask_probability`] and [`Segmenter::contour_probability`] hold the maps
     /// at the input's size. Errors if the click is outside the map or on invalid depth.
@@ -119,44 +139,63 @@ impl Segmenter {
         }
         let config = self.model.config();
         let (cw, ch, encoding) = (config.width, config.height, config.click);
-        resize_nearest(depth, cw, ch, &mut self.work_depth);
-        let wc = to_working(click, (w, h), (cw, ch));
-        if !is_valid_depth(self.work_depth[wc.1 * cw + wc.0]) {
-            // The nearest working pixel fell on a hole: use the click's own depth there.
-            self.work_depth[wc.1 * cw + wc.0] = d;
+        let shifts = self.phases.shifts((w, h), (cw, ch));
+        let (hw, cin, views, phases) = (cw * ch, encoding.channels(), self.views, shifts.len());
+        let batch = phases * views;
+        if self.input.shape() != [batch, cin, ch, cw] {
+            self.input = Tensor::zeros(&[batch, cin, ch, cw]);
         }
-        let (hw, cin, views) = (cw * ch, encoding.channels(), self.views);
-        if self.input.shape() != [views, cin, ch, cw] {
-            self.input = Tensor::zeros(&[views, cin, ch, cw]);
-        }
-        for (v, &flip) in VIEWS[..views].iter().enumerate() {
-            mirror(&self.work_depth, (cw, ch), flip, &mut self.view_depth);
-            let click = mirror_pixel(wc, (cw, ch), flip);
-            let out = &mut self.input.data_mut()[v * cin * hw..(v + 1) * cin * hw];
-            encode_input(&self.view_depth, (cw, ch), click, encoding, &mut self.scratch, out);
+        self.shifts = shifts;
+        for (p, &shift) in shifts.iter().enumerate() {
+            let wc = if phases == 1 {
+                resize_nearest(depth, cw, ch, &mut self.work_depth);
+                to_working(click, (w, h), (cw, ch))
+            } else {
+                sample_phase(depth, (cw, ch), shift, &mut self.work_depth);
+                click_in_phase(click, (w, h), (cw, ch), shift)
+            };
+            if !is_valid_depth(self.work_depth[wc.1 * cw + wc.0]) {
+                // The nearest working pixel fell on a hole: use the click's own depth there.
+                self.work_depth[wc.1 * cw + wc.0] = d;
+            }
+            self.work_clicks[p] = wc;
+            for (v, &flip) in VIEWS[..views].iter().enumerate() {
+                mirror(&self.work_depth, (cw, ch), flip, &mut self.view_depth);
+                let click = mirror_pixel(wc, (cw, ch), flip);
+                let b = p * views + v;
+                let out = &mut self.input.data_mut()[b * cin * hw..(b + 1) * cin * hw];
+                encode_input(&self.view_depth, (cw, ch), click, encoding, &mut self.scratch, out);
+            }
         }
         let logits = self.model.infer(&self.input, &mut self.buffers)?.data();
-        self.work_contour.fill(0.0);
-        self.work_mask.fill(0.0);
+        self.work_contour.clear();
+        self.work_contour.resize(phases * hw, 0.0);
+        self.work_mask.clear();
+        self.work_mask.resize(phases * hw, 0.0);
         let weight = 1.0 / views as f32;
-        for (v, &flip) in VIEWS[..views].iter().enumerate() {
-            let contour = &logits[2 * v * hw..(2 * v + 1) * hw];
-            let mask_logits = &logits[(2 * v + 1) * hw..(2 * v + 2) * hw];
-            let click = mirror_pixel(wc, (cw, ch), flip);
-            match encoding {
-                ClickEncoding::Translated => {
-                    let (dx, dy) = centre_shift(click, cw, ch);
-                    translate(mask_logits, cw, ch, (-dx, -dy), f32::NEG_INFINITY, &mut self.view_mask);
+        for p in 0..phases {
+            let work_contour = &mut self.work_contour[p * hw..(p + 1) * hw];
+            let work_mask = &mut self.work_mask[p * hw..(p + 1) * hw];
+            for (v, &flip) in VIEWS[..views].iter().enumerate() {
+                let b = p * views + v;
+                let contour = &logits[2 * b * hw..(2 * b + 1) * hw];
+                let mask_logits = &logits[(2 * b + 1) * hw..(2 * b + 2) * hw];
+                let click = mirror_pixel(self.work_clicks[p], (cw, ch), flip);
+                match encoding {
+                    ClickEncoding::Translated => {
+                        let (dx, dy) = centre_shift(click, cw, ch);
+                        translate(mask_logits, cw, ch, (-dx, -dy), f32::NEG_INFINITY, &mut self.view_mask);
+                    }
+                    ClickEncoding::Disk => self.view_mask.copy_from_slice(mask_logits),
                 }
-                ClickEncoding::Disk => self.view_mask.copy_from_slice(mask_logits),
-            }
-            for y in 0..ch {
-                for x in 0..cw {
-                    let (sx, sy) = mirror_pixel((x, y), (cw, ch), flip);
-                    let i = y * cw + x;
-                    let j = sy * cw + sx;
-                    self.work_contour[i] += weight * sigmoid_f32(contour[j]);
-                    self.work_mask[i] += weight * sigmoid_f32(self.view_mask[j]);
+                for y in 0..ch {
+                    for x in 0..cw {
+                        let (sx, sy) = mirror_pixel((x, y), (cw, ch), flip);
+                        let i = y * cw + x;
+                        let j = sy * cw + sx;
+                        work_contour[i] += weight * sigmoid_f32(contour[j]);
+                        work_mask[i] += weight * sigmoid_f32(self.view_mask[j]);
+                    }
                 }
             }
         }
@@ -165,8 +204,8 @@ impl Segmenter {
                 *r = Raster::filled(w, h, 0.0);
             }
         }
-        resize_bilinear(&self.work_mask, (cw, ch), &mut self.mask_prob);
-        resize_bilinear(&self.work_contour, (cw, ch), &mut self.contour_prob);
+        resample(&self.work_mask, (cw, ch), shifts, &mut self.mask_prob);
+        resample(&self.work_contour, (cw, ch), shifts, &mut self.contour_prob);
         Ok(())
     }
 
@@ -191,15 +230,13 @@ impl Segmenter {
         if mask.size() != size {
             *mask = Raster::filled(size.0, size.1, 0);
         }
-        self.work_cut
-            .iter_mut()
-            .zip(&self.work_mask)
-            .for_each(|(c, &p)| *c = if p >= threshold { 1.0 } else { 0.0 });
+        self.work_cut.clear();
+        self.work_cut.extend(self.work_mask.iter().map(|&p| if p >= threshold { 1.0 } else { 0.0 }));
         if self.cut_up.size() != size {
             self.cut_up = Raster::filled(size.0, size.1, 0.0);
         }
         let c = self.model.config();
-        resize_bilinear(&self.work_cut, (c.width, c.height), &mut self.cut_up);
+        resample(&self.work_cut, (c.width, c.height), self.shifts, &mut self.cut_up);
         mask.data.iter_mut().zip(&self.cut_up.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
     }
 
@@ -223,6 +260,19 @@ impl Segmenter {
     /// The contour probability of the last run, at the input's size.
     pub fn contour_probability(&self) -> &Raster<f32> {
         &self.contour_prob
+    }
+}
+
+/// The average over the phases `shifts` of the planes `src` (one `w × h` plane per
+/// phase) resampled to `dst`'s size; one phase is [`resize_bilinear`] exactly.
+fn resample(src: &[f32], (w, h): (usize, usize), shifts: &[(i64, i64)], dst: &mut Raster<f32>) {
+    if let [(0, 0)] = shifts {
+        return resize_bilinear(&src[..w * h], (w, h), dst);
+    }
+    dst.data.fill(0.0);
+    let weight = 1.0 / shifts.len() as f32;
+    for (plane, &shift) in src.chunks_exact(w * h).zip(shifts) {
+        add_resampled(plane, (w, h), shift, weight, dst);
     }
 }
 
