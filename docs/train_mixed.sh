@@ -3,7 +3,8 @@
 # the 320x240 and the 640x480 training sets together, so that the model learns the depth of
 # both sizes (stage 5 of session 4, on 640x480 scenes alone, forgot the 320x240 one).
 # Re-running resumes from the checkpoint.
-# Usage: sh docs/train_mixed.sh [PILESEG_BINARY] [DATASET_320] [DATASET_640] [BASE_WEIGHTS] [RUN_DIR]
+# Usage: [LR=5e-4] [INIT_OPTIONS=...] sh docs/train_mixed.sh [PILESEG_BINARY] [DATASET_320] [DATASET_640] [BASE_WEIGHTS] [RUN_DIR]
+# (docs/train_2h.sh runs it with LR=1e-3 INIT_OPTIONS="--fine 8" on stage 2's weights.)
 # The datasets:
 #   cargo run --release --example model_dataset -- /work/runs/ds_train 400 1 multi
 #   pileseg generate --out /work/runs/ds_train_640 --scenes 400 --seed 1 --kind multi
@@ -15,11 +16,12 @@ D1=${2:-/work/runs/ds_train}
 D2=${3:-/work/runs/ds_train_640}
 B=${4:-/work/runs/f2/fine.safetensors}
 R=${5:-/work/runs/f4}
+LR=${LR:-5e-4}
 mkdir -p $R
 # See docs/train_shipped.sh: keeping freed blocks makes training about 1.5x faster.
 export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=268435456
-if [ -f $R/mix.ckpt.safetensors ]; then START=--resume; else START="--init $B"; fi
-$P --quiet train --phase dual --lambda-contour 1 --lambda-mask 4 --boundary-weight 5 --lr 5e-4 \
+if [ -f $R/mix.ckpt.safetensors ]; then START=--resume; else START="--init $B ${INIT_OPTIONS:-}"; fi
+$P --quiet train --phase dual --lambda-contour 1 --lambda-mask 4 --boundary-weight 5 --lr $LR \
    --lr-schedule cosine --batch 4 --seed 1 --checkpoint-every 20 --data $D1 --data $D2 \
    --val-fraction 0.05 --epochs 6 $START --checkpoint $R/mix.ckpt.safetensors \
    --log $R/mix.log.jsonl --out $R/mix.safetensors

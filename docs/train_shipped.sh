@@ -1,6 +1,6 @@
 #!/bin/sh
 # The shipped-weights run (docs/training.md). Re-running resumes from the checkpoints.
-# Usage: sh docs/train_shipped.sh [PILESEG_BINARY] [DATASET] [RUN_DIR] [NEW_MODEL_OPTIONS]
+# Usage: [STAGES=2] sh docs/train_shipped.sh [PILESEG_BINARY] [DATASET] [RUN_DIR] [NEW_MODEL_OPTIONS]
 # NEW_MODEL_OPTIONS (e.g. "--blocks 2") are added to stage 1's and so change the architecture.
 set -e
 P=${1:-/work/runs/pileseg_train}
@@ -27,6 +27,8 @@ fi
 if [ -f $R/dual.ckpt.safetensors ]; then RES=--resume; else RES="--init $R/warmup.safetensors"; fi
 $P --quiet train $COMMON --lambda-mask 4 --data $D --val-fraction 0.05 --epochs 10 \
    --checkpoint $R/dual.ckpt.safetensors --log $R/dual.log.jsonl --out $R/dual.safetensors $RES
+# STAGES=2 stops here (docs/train_2h.sh goes on from stage 2's weights).
+if [ "${STAGES:-3}" -lt 3 ]; then exit 0; fi
 # Stage 3, the extension: stage 2's run resumed with 24 epochs in all (the cosine decay is
 # stretched over the rest), from a copy of its checkpoint so that stage 2's weights stay.
 if [ ! -f $R/ext.ckpt.safetensors ]; then cp $R/dual.ckpt.safetensors $R/ext.ckpt.safetensors; fi
