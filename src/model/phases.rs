@@ -113,18 +113,18 @@ pub fn add_resampled(
     dst: &mut Raster<f32>,
 ) {
     let (dw, dh) = (dst.width, dst.height);
-    let xs: Vec<(usize, usize, f32)> = (0..dw)
-        .map(|x| {
-            let u = working_coord(x as f32, dw, sw, shift.0).clamp(0.0, (sw - 1) as f32);
-            (u as usize, (u as usize + 1).min(sw - 1), u.fract())
-        })
-        .collect();
+    // The two neighbours and the weight of the second, along an axis (no allocation: the
+    // segmenter calls this on every click).
+    let taps = |p: usize, len: usize, n: usize, q: i64| {
+        let u = working_coord(p as f32, len, n, q).clamp(0.0, (n - 1) as f32);
+        (u as usize, (u as usize + 1).min(n - 1), u.fract())
+    };
     for y in 0..dh {
-        let v = working_coord(y as f32, dh, sh, shift.1).clamp(0.0, (sh - 1) as f32);
-        let (y0, y1, ty) = (v as usize, (v as usize + 1).min(sh - 1), v.fract());
+        let (y0, y1, ty) = taps(y, dh, sh, shift.1);
         let (r0, r1) = (&src[y0 * sw..(y0 + 1) * sw], &src[y1 * sw..(y1 + 1) * sw]);
         let row = &mut dst.data[y * dw..(y + 1) * dw];
-        for (o, &(x0, x1, tx)) in row.iter_mut().zip(&xs) {
+        for (x, o) in row.iter_mut().enumerate() {
+            let (x0, x1, tx) = taps(x, dw, sw, shift.0);
             let top = r0[x0] + (r0[x1] - r0[x0]) * tx;
             let bottom = r1[x0] + (r1[x1] - r1[x0]) * tx;
             *o += weight * (top + (bottom - top) * ty);

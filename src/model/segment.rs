@@ -14,9 +14,7 @@
 //! IoU 0.884 on the held-out multi-object scenes, against 0.924 this way
 //! (`examples/oracle_iou`).
 
-use super::encode::{
-    centre_shift, encode_input, is_valid_depth, resize_bilinear, resize_nearest, to_working, translate,
-};
+use super::encode::{centre_shift, encode_input, is_valid_depth, resize_bilinear, to_working, translate};
 use super::net::NetworkBuffers;
 use super::phases::{add_resampled, click_in_phase, sample_phase, Phases};
 use super::{ClickEncoding, FcnDol};
@@ -81,7 +79,7 @@ impl Segmenter {
             work_cut: vec![0.0; hw],
             cut_up: Raster::filled(0, 0, 0.0),
             phases: Phases::Auto,
-            shifts: Phases::One.shifts((1, 1), (1, 1)),
+            shifts: &[(0, 0)],
             work_clicks: [(0, 0); 4],
         }
     }
@@ -147,11 +145,11 @@ impl Segmenter {
         }
         self.shifts = shifts;
         for (p, &shift) in shifts.iter().enumerate() {
-            let wc = if phases == 1 {
-                resize_nearest(depth, cw, ch, &mut self.work_depth);
+            // Phase (0, 0) samples as `resize_nearest` does; its click keeps `to_working`.
+            sample_phase(depth, (cw, ch), shift, &mut self.work_depth);
+            let wc = if shift == (0, 0) {
                 to_working(click, (w, h), (cw, ch))
             } else {
-                sample_phase(depth, (cw, ch), shift, &mut self.work_depth);
                 click_in_phase(click, (w, h), (cw, ch), shift)
             };
             if !is_valid_depth(self.work_depth[wc.1 * cw + wc.0]) {
