@@ -97,3 +97,28 @@ fn duplicate_names_are_refused() {
     store.add("a", Tensor::zeros(&[1])).unwrap();
     assert!(store.add("a", Tensor::zeros(&[1])).is_err());
 }
+
+#[test]
+fn the_same_weights_give_the_same_bytes() {
+    // The safetensors crate writes its header from hash maps, whose order changes from one
+    // map to the next; the files must not.
+    let dir = temp_dir("bytes");
+    let (store, net) = small(vec![3, 5], 1);
+    let files: Vec<Vec<u8>> = (0..8)
+        .map(|i| {
+            let path = dir.join(format!("m{i}.safetensors"));
+            save_weights(&store, &path, &net.config_json()).unwrap();
+            std::fs::read(&path).unwrap()
+        })
+        .collect();
+    assert!(files.iter().all(|f| *f == files[0]));
+    // The header's keys are sorted, the metadata's too, and the file still loads.
+    let n = u64::from_le_bytes(files[0][..8].try_into().unwrap()) as usize;
+    let header = std::str::from_utf8(&files[0][8..8 + n]).unwrap();
+    assert!(header.starts_with(r#"{"__metadata__":{"config":"#), "{}", &header[..60]);
+    assert!(header.find(r#""format":"pt""#).unwrap() < header.find("enc1.0.weight").unwrap());
+    let (mut other, _) = small(vec![3, 5], 2);
+    load_weights(&mut other, dir.join("m3.safetensors")).unwrap();
+    assert_eq!(other.get(other.id("enc1.0.weight").unwrap()), store.get(store.id("enc1.0.weight").unwrap()));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

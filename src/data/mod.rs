@@ -8,6 +8,7 @@ mod config;
 mod contours;
 pub mod dataset;
 mod depth_code;
+pub mod distance;
 pub mod folder;
 mod meta;
 pub mod preview;

@@ -1,83 +1,11 @@
-//! Click seeds for training and evaluation: the Euclidean distance transform of an
-//! instance mask, the most interior pixel (the centroid-like click a person would make),
-//! and random interior clicks on graspable instances.
+//! Click seeds for training and evaluation: the most interior pixel of an instance mask
+//! (the centroid-like click a person would make, by the distance transform of
+//! [`super::distance`]) and random interior clicks on graspable instances.
 
+pub use super::distance::distance_transform;
 use super::Scene;
 use crate::Raster;
 use rand::Rng;
-
-/// One-dimensional squared distance transform (Felzenszwalb & Huttenlocher 2012):
-/// `out[q] = min_p (q − p)² + f[p]`, the lower envelope of parabolas rooted at each `p`;
-/// `v` holds the envelope's parabolas and `z` the boundaries between them. `f` is finite.
-fn edt_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    let mut k = 0;
-    v[0] = 0;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    for q in 1..n {
-        let mut s;
-        loop {
-            let p = v[k];
-            s = ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
-            if s <= z[k] {
-                // The new parabola hides parabola k entirely (z[0] = -inf stops at k = 0).
-                k -= 1;
-            } else {
-                break;
-            }
-        }
-        k += 1;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = f64::INFINITY;
-    }
-    k = 0;
-    for (q, o) in out.iter_mut().enumerate().take(n) {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        *o = (q as f64 - v[k] as f64).powi(2) + f[v[k]];
-    }
-}
-
-/// Euclidean distance (pixels) from each pixel of `mask` (nonzero = inside) to the nearest
-/// pixel outside it; pixels beyond the image border count as outside, so a mask touching
-/// the border gets distance 1 there. Outside pixels get 0.
-pub fn distance_transform(mask: &Raster<u8>) -> Raster<f32> {
-    let (w, h) = mask.size();
-    // Pad by one background pixel on every side.
-    let (pw, ph) = (w + 2, h + 2);
-    // Inside pixels start "far": larger than any squared distance in the image.
-    let far = ((pw * pw + ph * ph) as f64) * 4.0;
-    let mut grid = vec![far; pw * ph];
-    for y in 0..ph {
-        for x in 0..pw {
-            let inside = x >= 1 && y >= 1 && x <= w && y <= h && *mask.get(x - 1, y - 1) != 0;
-            if !inside {
-                grid[y * pw + x] = 0.0;
-            }
-        }
-    }
-    let n = pw.max(ph);
-    let (mut f, mut out, mut v, mut z) = (vec![0.0; n], vec![0.0; n], vec![0usize; n], vec![0.0; n + 1]);
-    for x in 0..pw {
-        for y in 0..ph {
-            f[y] = grid[y * pw + x];
-        }
-        edt_1d(&f[..ph], &mut out[..ph], &mut v, &mut z);
-        for y in 0..ph {
-            grid[y * pw + x] = out[y];
-        }
-    }
-    for y in 0..ph {
-        f[..pw].copy_from_slice(&grid[y * pw..(y + 1) * pw]);
-        edt_1d(&f[..pw], &mut out[..pw], &mut v, &mut z);
-        grid[y * pw..(y + 1) * pw].copy_from_slice(&out[..pw]);
-    }
-    let data = (0..w * h).map(|i| grid[(i / w + 1) * pw + i % w + 1].sqrt() as f32).collect();
-    Raster { width: w, height: h, data }
-}
 
 /// The most interior pixel `(x, y)` of `mask` (largest [`distance_transform`], first in
 /// row-major order on ties), or `None` for an empty mask.

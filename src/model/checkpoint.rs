@@ -40,9 +40,7 @@ pub fn save_checkpoint(path: &Path, model: &FcnDol, opt: &Adam, state: &TrainSta
         (CONFIG_KEY.to_string(), model.config().to_json()),
         (STATE_KEY.to_string(), state_json),
     ]);
-    let buffer =
-        safetensors::serialize(views, Some(metadata)).map_err(|e| Error::format(path, e.to_string()))?;
-    crate::io::write_atomic(path, &buffer)
+    crate::io::write_atomic(path, &crate::nn::serialize_sorted(path, views, metadata)?)
 }
 
 fn floats(bytes: &[u8]) -> Vec<f32> {

@@ -4,7 +4,7 @@
 use super::encode::is_valid_depth;
 use super::encode::{centre_shift, encode_input, resize_nearest, translate};
 use super::{ClickEncoding, FcnDolConfig};
-use crate::data::contours_from_labels;
+use crate::data::distance::{squared_distances_in, Window};
 use crate::data::seeds::{distance_transform, random_interior_pixel};
 use crate::{Error, Raster, Result};
 use rand::Rng;
@@ -133,9 +133,13 @@ impl Augment {
 }
 
 /// The input `[C, H, W]` and targets `[2, H, W]` (contours, mask) of one click, appended to
-/// `inputs` and `targets`. For the translated encoding the mask target is click-centred.
+/// `inputs` and `targets`; `edges` is the contour map of `scene.labels`
+/// ([`crate::data::contours_from_labels`], which commutes with every [`Augment`], so the trainer
+/// computes it once per scene). For the translated encoding the mask target is
+/// click-centred.
 pub fn encode_sample(
     scene: &TrainScene,
+    edges: &Raster<u8>,
     id: u16,
     click: (usize, usize),
     encoding: ClickEncoding,
@@ -148,7 +152,7 @@ pub fn encode_sample(
     let start = inputs.len();
     inputs.resize(start + channels * hw, 0.0);
     encode_input(&scene.depth.data, (w, h), click, encoding, &mut Vec::new(), &mut inputs[start..]);
-    let edges = contours_from_labels(&scene.labels);
+    debug_assert_eq!(edges.size(), (w, h));
     targets.extend(edges.data.iter().map(|&e| f32::from(e)));
     let mask: Vec<f32> = scene.labels.data.iter().map(|&l| f32::from(u8::from(l == id))).collect();
     match encoding {
@@ -166,35 +170,63 @@ pub const BOUNDARY_SIGMA: f32 = 2.0;
 
 /// Border weights of a mask target (`w × h`, 1 inside): `1 + w0 · exp(−(d − 1)² / 2σ²)`
 /// into `out`, `d` the distance from the pixel to the nearest pixel on the other side of
-/// the boundary (1 next to it, on either side; the image border is no boundary) and σ =
-/// [`BOUNDARY_SIGMA`]. After the border weights of U-Net (Ronneberger et al., 2015):
-/// most of a mask's wrong pixels lie within 1.5 px of the true boundary
-/// (docs/training.md, finding 11). Weighting a pixel's two terms alike leaves its
-/// calibrated probability where it was.
+/// the boundary (1 next to it, on either side) and σ = [`BOUNDARY_SIGMA`]. The image border
+/// is no boundary; a frame [`FRAME_PX`] outside it is, for every pixel (a leftover of the
+/// first version, which padded the image that far; it moves weights near the border by
+/// about 1e-6, and keeping it lets the shipped weights reproduce bit for bit). After the
+/// border weights of U-Net (Ronneberger et al., 2015): most of a mask's wrong pixels lie
+/// within 1.5 px of the true boundary (docs/training.md, finding 11). Weighting a pixel's
+/// two terms alike leaves its calibrated probability where it was.
 pub fn boundary_weights(mask: &[f32], (w, h): (usize, usize), w0: f32, out: &mut [f32]) {
-    let inside: Vec<bool> = mask.iter().map(|&v| v > 0.5).collect();
-    let (din, dout) = (side_distance(&inside, (w, h), true), side_distance(&inside, (w, h), false));
+    let inside = |i: usize| mask[i] > 0.5;
+    let weight = |d2: f64| {
+        let d = d2.sqrt() as f32;
+        1.0 + w0 * (-(d - 1.0).powi(2) / (2.0 * BOUNDARY_SIGMA * BOUNDARY_SIGMA)).exp()
+    };
+    let frame = |i: usize| {
+        let (x, y) = (i % w, i / w);
+        x.min(w - 1 - x).min(y).min(h - 1 - y) + FRAME_PX
+    };
+    // Beyond `reach` from the other side the weight rounds to exactly 1 in f32.
+    let reach = weight_reach(w0, (w, h));
     for (i, o) in out.iter_mut().enumerate() {
-        let d = if inside[i] { din[i] } else { dout[i] };
-        *o = 1.0 + w0 * (-(d - 1.0).powi(2) / (2.0 * BOUNDARY_SIGMA * BOUNDARY_SIGMA)).exp();
+        let f = frame(i);
+        *o = if f <= reach { weight((f * f) as f64) } else { 1.0 };
+    }
+    let Some(bbox) = Window::bounding(inside, (w, h)) else { return };
+    // Inside pixels: the nearest outside pixel is within one pixel of the mask's box.
+    // Outside pixels: the nearest inside pixel is in the box, and the others are farther
+    // than `reach` from every inside pixel.
+    for (side, window) in [(true, bbox.grown(1, (w, h))), (false, bbox.grown(reach, (w, h)))] {
+        let d2 = squared_distances_in(window, w, |i| inside(i) != side, false);
+        let ww = window.size().0;
+        for (k, d2) in d2.into_iter().enumerate() {
+            let i = (window.y0 + k / ww) * w + window.x0 + k % ww;
+            if inside(i) == side {
+                let f = frame(i);
+                out[i] = weight(d2.unwrap_or(f64::INFINITY).min((f * f) as f64));
+            }
+        }
     }
 }
 
-/// For the pixels on side `side` of `inside` (`w × h`), the distance to the nearest pixel
-/// of the other side. The image is padded with `side` pixels far enough that the weight
-/// of [`boundary_weights`] has vanished there, so the border is no boundary.
-fn side_distance(inside: &[bool], (w, h): (usize, usize), side: bool) -> Vec<f32> {
-    const PAD: usize = (5.0 * BOUNDARY_SIGMA) as usize + 1;
-    let (pw, ph) = (w + 2 * PAD, h + 2 * PAD);
-    let data = (0..pw * ph)
-        .map(|i| {
-            let (x, y) = (i % pw, i / pw);
-            let within = x >= PAD && y >= PAD && x < w + PAD && y < h + PAD;
-            u8::from(if within { inside[(y - PAD) * w + x - PAD] == side } else { true })
-        })
-        .collect();
-    let dt = distance_transform(&Raster { width: pw, height: ph, data });
-    (0..w * h).map(|i| dt.data[(i / w + PAD) * pw + i % w + PAD]).collect()
+/// How far outside the image [`boundary_weights`] puts its frame.
+pub const FRAME_PX: usize = 12;
+
+/// How far (pixels) from a mask the weights of [`boundary_weights`] can differ from 1 in
+/// `f32`: beyond it `|w0| · exp(−(d − 1)² / 2σ²)` is below a quarter of 1's ulp. The whole
+/// image for a weight that is not finite.
+fn weight_reach(w0: f32, (w, h): (usize, usize)) -> usize {
+    let tiny = (f32::EPSILON as f64) / 4.0;
+    let w0 = w0.abs() as f64;
+    if !w0.is_finite() {
+        return w + h;
+    }
+    if w0 <= tiny {
+        return 0;
+    }
+    let sigma = BOUNDARY_SIGMA as f64;
+    (sigma * (2.0 * (w0 / tiny).ln()).sqrt()).ceil() as usize + 2
 }
 
 /// A random training click on instance `id`: an interior pixel at least 2 px from its
@@ -206,6 +238,8 @@ pub fn random_click(scene: &TrainScene, id: u16, rng: &mut impl Rng) -> Option<(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::data::contours_from_labels;
+    use rand::SeedableRng;
 
     #[test]
     fn border_weights_peak_on_both_sides_of_the_boundary() {
@@ -233,6 +267,78 @@ mod tests {
         // No weight: every pixel 1.
         boundary_weights(&mask, (w, h), 0.0, &mut out);
         assert!(out.iter().all(|&v| v == 1.0));
+    }
+
+    /// [`boundary_weights`] by its definition: every pixel's distance to every pixel of the
+    /// other side and to the frame, scanned.
+    fn brute_weights(mask: &[f32], (w, h): (usize, usize), w0: f32) -> Vec<f32> {
+        (0..w * h)
+            .map(|i| {
+                let side = mask[i] > 0.5;
+                let (x, y) = ((i % w) as f64, (i / w) as f64);
+                // The frame's four sides, FRAME_PX outside the image.
+                let f = FRAME_PX as f64;
+                let frame = [x + f, w as f64 - 1.0 - x + f, y + f, h as f64 - 1.0 - y + f].map(|v| v * v);
+                let d2 = (0..w * h)
+                    .filter(|&j| (mask[j] > 0.5) != side)
+                    .map(|j| ((j % w) as f64 - x).powi(2) + ((j / w) as f64 - y).powi(2))
+                    .chain(frame)
+                    .min_by(f64::total_cmp)
+                    .expect("the frame is there");
+                let d = d2.sqrt() as f32;
+                1.0 + w0 * (-(d - 1.0).powi(2) / (2.0 * BOUNDARY_SIGMA * BOUNDARY_SIGMA)).exp()
+            })
+            .collect()
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn border_weights_equal_their_definition_bit_for_bit(
+            w in 1usize..48, h in 1usize..40, cx in 0usize..48, cy in 0usize..40,
+            rx in 0usize..9, ry in 0usize..9, holes in proptest::collection::vec(0usize..1920, 0..6),
+            w0 in proptest::sample::select(vec![0.0f32, 0.5, 5.0, 1e3, 1e6, -2.0]),
+        ) {
+            // A box (clipped to the image) with a few holes and specks.
+            let mut mask: Vec<f32> = (0..w * h)
+                .map(|i| f32::from(u8::from((i % w).abs_diff(cx) <= rx && (i / w).abs_diff(cy) <= ry)))
+                .collect();
+            for &k in &holes {
+                mask[k % (w * h)] = 1.0 - mask[k % (w * h)];
+            }
+            let mut out = vec![0.0; w * h];
+            boundary_weights(&mask, (w, h), w0, &mut out);
+            let want = brute_weights(&mask, (w, h), w0);
+            for i in 0..w * h {
+                proptest::prop_assert_eq!(out[i].to_bits(), want[i].to_bits(), "pixel {} of {}x{}", i, w, h);
+            }
+        }
+    }
+
+    #[test]
+    fn contours_commute_with_every_augmentation() {
+        // Random labels with a few large regions and single-pixel specks, 9 × 6.
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let labels =
+            Raster::from_vec(
+                9,
+                6,
+                (0..54)
+                    .map(|i| {
+                        if rng.random::<f32>() < 0.15 {
+                            rng.random_range(0..5u16)
+                        } else {
+                            (i % 9 / 3) as u16
+                        }
+                    })
+                    .collect(),
+            )
+            .unwrap();
+        let edges = contours_from_labels(&labels);
+        assert!(edges.data.contains(&0) && edges.data.contains(&1));
+        for k in 0..8 {
+            let aug = Augment { mirror: k >= 4, rotation: (k % 4) as u8 };
+            assert_eq!(contours_from_labels(&aug.apply(&labels)), aug.apply(&edges), "{aug:?}");
+        }
     }
 
     #[test]

@@ -14,14 +14,16 @@ use super::checkpoint::{load_checkpoint, save_checkpoint};
 use super::samples::{boundary_weights, encode_sample, random_click, Augment, TrainScene};
 use super::validate::{validate, Validation};
 use super::FcnDol;
+use crate::data::contours_from_labels;
 use crate::nn::ops::weighted_logistic_channels;
 use crate::nn::optim::{clip_grad_norm, Adam, AdamConfig, CosineLr, LrSchedule, Optimizer};
 use crate::nn::Tape;
 use crate::tensor::Tensor;
-use crate::{Error, Result};
+use crate::{Error, Raster, Result};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -267,6 +269,7 @@ impl Trainer {
     fn step(
         &mut self,
         scenes: &[TrainScene],
+        edges: &[Raster<u8>],
         items: &[(usize, u16)],
         rng: &mut StdRng,
     ) -> Result<Option<f32>> {
@@ -282,7 +285,7 @@ impl Trainer {
                 graspable: scene.graspable.clone(),
             };
             let Some(click) = random_click(&view, id, rng) else { continue };
-            encode_sample(&view, id, click, config.click, &mut inputs, &mut targets);
+            encode_sample(&view, &aug.apply(&edges[si]), id, click, config.click, &mut inputs, &mut targets);
             size = view.depth.size();
             n += 1;
         }
@@ -348,6 +351,8 @@ impl Trainer {
         if train.iter().all(|s| s.graspable.is_empty()) {
             return Err(Error::invalid("training data", "no graspable instance in the training scenes"));
         }
+        // The contour targets, once per scene (they commute with the augmentations).
+        let edges: Vec<Raster<u8>> = train.par_iter().map(|s| contours_from_labels(&s.labels)).collect();
         let started = Instant::now();
         let (mut samples_done, batch) = (0usize, self.state.options.batch);
         let epochs = self.state.options.epochs;
@@ -361,7 +366,7 @@ impl Trainer {
                 let mut rng = StdRng::seed_from_u64(mix(self.state.options.seed, epoch as u64, b as u64));
                 let items = &order[b * batch..((b + 1) * batch).min(order.len())];
                 self.opt.set_lr(self.state.options.lr_at(epoch, b, batches));
-                if let Some(loss) = self.step(train, items, &mut rng)? {
+                if let Some(loss) = self.step(train, &edges, items, &mut rng)? {
                     self.state.epoch_loss.0 += loss as f64 * items.len() as f64;
                     self.state.epoch_loss.1 += items.len();
                     samples_done += items.len();

@@ -31,9 +31,32 @@ pub fn save_weights(store: &ParamStore, path: impl AsRef<Path>, config: &str) ->
         (CONFIG_KEY.to_string(), config.to_string()),
         ("format".to_string(), "pt".to_string()),
     ]);
-    let buffer =
-        safetensors::serialize(views, Some(metadata)).map_err(|e| Error::format(path, e.to_string()))?;
-    crate::io::write_atomic(path, &buffer)
+    crate::io::write_atomic(path, &serialize_sorted(path, views, metadata)?)
+}
+
+/// `safetensors::serialize`, with the header's keys sorted. The crate writes the header from
+/// `HashMap`s, in an order that changes from run to run; sorted, the same tensors and
+/// metadata always give the same bytes. (The JSON is the same, reordered, so its length and
+/// every data offset stay as they were.)
+pub(crate) fn serialize_sorted(
+    path: &Path,
+    views: Vec<(String, TensorView<'_>)>,
+    metadata: HashMap<String, String>,
+) -> Result<Vec<u8>> {
+    let fail = |e: String| Error::format(path, e);
+    let mut buffer = safetensors::serialize(views, Some(metadata)).map_err(|e| fail(e.to_string()))?;
+    let n = u64::from_le_bytes(buffer[..8].try_into().expect("8 bytes")) as usize;
+    let header = &mut buffer[8..8 + n];
+    // serde_json's maps are B-trees: parsing and writing back sorts every object's keys.
+    let parsed: serde_json::Value = serde_json::from_slice(header).map_err(|e| fail(e.to_string()))?;
+    let sorted = serde_json::to_vec(&parsed).map_err(|e| fail(e.to_string()))?;
+    if sorted.len() > n {
+        return Err(fail(format!("the sorted header is {} bytes, the original {n}", sorted.len())));
+    }
+    header[..sorted.len()].copy_from_slice(&sorted);
+    // safetensors pads the header to a multiple of 8 with spaces.
+    header[sorted.len()..].fill(b' ');
+    Ok(buffer)
 }
 
 /// Explains a header whose data part is short: which tensor runs past the end.
