@@ -7,7 +7,7 @@
 # (docs/train_2h.sh runs it with LR=1e-3 INIT_OPTIONS="--fine 8" on stage 2's weights, and
 # EPOCHS and STOP_AFTER to cut the run: --stop-after-epoch, then --resume with fewer epochs.)
 # The datasets:
-#   cargo run --release --example model_dataset -- /work/runs/ds_train 400 1 multi
+#   cargo run --release --example model_dataset -- /work/runs/ds_train 255 1 multi
 #   pileseg generate --out /work/runs/ds_train_640 --scenes 400 --seed 1 --kind multi
 # (Session 5 ran it with --data on one folder linking a_scene_* to the first set's scenes
 # and b_scene_* to the second's: the same scenes in the same order as the two --data here.)
