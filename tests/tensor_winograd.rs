@@ -1,5 +1,7 @@
-//! The Winograd path (stride-1 3×3 layers with ≥ 8 channels): forward, fused bias/ReLU,
-//! input and weight gradients against direct loops, its accuracy per variant, and buffer reuse.
+//! The Winograd path (stride-1 3×3 layers with more than 8 channels in and out, or ≥ 8
+//! when asked for) and the direct path (3×3 layers with 8 channels or fewer on a side):
+//! forward, fused bias/ReLU, input and weight gradients against direct loops, accuracy
+//! per algorithm, and buffer reuse.
 
 mod tensor_util;
 
@@ -9,11 +11,16 @@ use pileseg::tensor::{
 };
 use tensor_util::{conv2d_naive, conv_transpose2d_naive, random, rel_err};
 
-/// Layers the automatic choice sends to Winograd (the variant given): sizes that are not multiples of the tile, paddings 0..2, channel
-/// counts that are not multiples of 16 (down to the 8 of a fine level), batch 1 and several.
-const CASES: [(usize, usize, usize, usize, usize, usize, ConvAlgo); 7] = [
-    (2, 8, 8, 40, 36, 1, ConvAlgo::WinogradF4),
-    (1, 8, 12, 64, 48, 1, ConvAlgo::WinogradF4),
+/// Layers the automatic choice sends to Winograd (the variant given) or the direct path:
+/// sizes that are not multiples of the tile or the strip, paddings 0..2, channel counts
+/// that are not multiples of 16 (down to the 3 of an input), batch 1 and several.
+const CASES: [(usize, usize, usize, usize, usize, usize, ConvAlgo); 11] = [
+    (2, 8, 8, 40, 36, 1, ConvAlgo::Direct),
+    (1, 8, 12, 64, 48, 1, ConvAlgo::Direct),
+    (1, 3, 8, 32, 40, 1, ConvAlgo::Direct),
+    (3, 16, 5, 11, 29, 1, ConvAlgo::Direct),
+    (2, 9, 12, 40, 36, 1, ConvAlgo::WinogradF4),
+    (2, 8, 8, 40, 36, 2, ConvAlgo::WinogradF4),
     (4, 16, 16, 26, 22, 1, ConvAlgo::WinogradF4),
     (4, 17, 20, 25, 23, 0, ConvAlgo::WinogradF4),
     (8, 16, 33, 16, 16, 1, ConvAlgo::WinogradF2),
@@ -75,14 +82,19 @@ fn every_algorithm_with_fused_bias_and_relu() {
     let p = Conv2dParams::same3x3();
     let want = conv2d_naive(&x, &wt, Some(&b), p).relu();
     let mut ws = Workspace::new();
-    for algo in [ConvAlgo::Auto, ConvAlgo::Im2col, ConvAlgo::WinogradF2, ConvAlgo::WinogradF4] {
+    let algos =
+        [ConvAlgo::Auto, ConvAlgo::Im2col, ConvAlgo::WinogradF2, ConvAlgo::WinogradF4, ConvAlgo::Direct];
+    for algo in algos {
         let mut out = Tensor::zeros(&[1]);
         conv2d_into_with(&x, &wt, Some(&b), p, &mut out, &mut ws, true, algo).unwrap();
         assert!(rel_err(&out, &want) < 2e-5, "{algo:?}");
     }
     let strided = Conv2dParams { stride: (2, 2), ..p };
+    let unpadded = Conv2dParams::default();
     let mut out = Tensor::zeros(&[1]);
     assert!(conv2d_into_with(&x, &wt, None, strided, &mut out, &mut ws, false, ConvAlgo::WinogradF4).is_err());
+    assert!(conv2d_into_with(&x, &wt, None, strided, &mut out, &mut ws, false, ConvAlgo::Direct).is_err());
+    assert!(conv2d_into_with(&x, &wt, None, unpadded, &mut out, &mut ws, false, ConvAlgo::Direct).is_err());
 }
 
 /// Max relative error (|err| / max |reference|) of each algorithm against f64 direct
@@ -94,9 +106,12 @@ fn winograd_accuracy_per_variant() {
     let reference = conv2d_naive(&x, &wt, None, p);
     let peak = reference.data().iter().fold(0.0f32, |m, v| m.max(v.abs()));
     let mut ws = Workspace::new();
-    for (algo, bound) in
-        [(ConvAlgo::Im2col, 2e-6), (ConvAlgo::WinogradF2, 5e-6), (ConvAlgo::WinogradF4, 5e-5)]
-    {
+    for (algo, bound) in [
+        (ConvAlgo::Im2col, 2e-6),
+        (ConvAlgo::Direct, 2e-6),
+        (ConvAlgo::WinogradF2, 5e-6),
+        (ConvAlgo::WinogradF4, 5e-5),
+    ] {
         let mut out = Tensor::zeros(&[1]);
         conv2d_into_with(&x, &wt, None, p, &mut out, &mut ws, false, algo).unwrap();
         let err =
@@ -108,9 +123,9 @@ fn winograd_accuracy_per_variant() {
 
 #[test]
 fn repeated_calls_reuse_the_buffers() {
-    // 12×12 goes to im2col, 32×32 to Winograd F4
-    for hw in [12, 32] {
-        let (x, wt) = (random(&[2, 16, hw, hw], 71), random(&[16, 16, 3, 3], 72));
+    // 12×12 goes to im2col, 32×32 to Winograd F4, 8 channels out to the direct path
+    for (hw, cout) in [(12, 16), (32, 16), (32, 8)] {
+        let (x, wt) = (random(&[2, 16, hw, hw], 71), random(&[cout, 16, 3, 3], 72));
         let mut ws = Workspace::new();
         let mut out = Tensor::zeros(&[1]);
         conv2d_into(&x, &wt, None, Conv2dParams::same3x3(), &mut out, &mut ws, false).unwrap();

@@ -24,7 +24,8 @@
 
 use super::FcnDolConfig;
 use crate::nn::layers::{Conv2d, ConvTranspose2d, GroupNorm};
-use crate::nn::{ops, ParamStore, Tape, Var};
+use crate::nn::ops::{self, Then};
+use crate::nn::{ParamStore, Tape, Var};
 use crate::tensor::{self, Conv2dParams, ConvTranspose2dParams, Tensor, Workspace};
 use crate::{Error, Result};
 use rand::rngs::StdRng;
@@ -64,6 +65,8 @@ impl ConvNorm {
         }
     }
 
+    /// `out = then(gn(conv(x)))` with the convolution's output in `tmp`; with
+    /// [`Then::AddRelu`], `out` holds the residual on entry.
     fn infer(
         &self,
         s: &ParamStore,
@@ -71,14 +74,10 @@ impl ConvNorm {
         out: &mut Tensor,
         tmp: &mut Tensor,
         ws: &mut Workspace,
-        relu: bool,
+        then: Then,
     ) -> Result<()> {
         self.conv.infer_into(s, x, tmp, ws, false)?;
-        self.norm.infer_into(s, tmp, out)?;
-        if relu {
-            out.data_mut().iter_mut().for_each(|v| *v = v.max(0.0));
-        }
-        Ok(())
+        self.norm.infer_then(s, tmp, then, out)
     }
 }
 
@@ -97,7 +96,7 @@ impl ResBlock {
         ops::relu(tape, sum)
     }
 
-    /// In place on `x`, with three scratch tensors.
+    /// In place on `x`, with scratch tensors (the first two used).
     fn infer(
         &self,
         s: &ParamStore,
@@ -105,11 +104,9 @@ impl ResBlock {
         scratch: &mut [Tensor; 3],
         ws: &mut Workspace,
     ) -> Result<()> {
-        let [t0, t1, t2] = scratch;
-        self.a.infer(s, x, t1, t0, ws, true)?;
-        self.b.infer(s, t1, t2, t0, ws, false)?;
-        x.data_mut().iter_mut().zip(t2.data()).for_each(|(v, &r)| *v = (*v + r).max(0.0));
-        Ok(())
+        let [t0, t1, _] = scratch;
+        self.a.infer(s, x, t1, t0, ws, Then::Relu)?;
+        self.b.infer(s, t1, x, t0, ws, Then::AddRelu)
     }
 }
 
@@ -318,7 +315,7 @@ impl Network {
         for (l, level) in self.levels.iter().enumerate() {
             let (done, rest) = skips.split_at_mut(l);
             let src = if l == 0 { coarse_input } else { &done[l - 1] };
-            level.entry.infer(store, src, &mut rest[0], &mut scratch[0], ws, true)?;
+            level.entry.infer(store, src, &mut rest[0], &mut scratch[0], ws, Then::Relu)?;
             for block in &level.blocks {
                 block.infer(store, &mut rest[0], scratch, ws)?;
             }
@@ -329,16 +326,16 @@ impl Network {
             let skip = &skips[levels - 2 - k];
             scratch[0].data_mut().iter_mut().zip(skip.data()).for_each(|(v, &s)| *v += s);
             let [s0, s1, _] = scratch;
-            up.fuse.infer(store, s0, dec, s1, ws, true)?;
+            up.fuse.infer(store, s0, dec, s1, ws, Then::Relu)?;
         }
         let last = if levels == 1 { &skips[0] } else { &*dec };
         self.head.infer_into(store, last, out, ws, false)?;
         let Some(fine) = &self.fine else { return Ok(out) };
         let [h, tmp, up, logits] = fine_buffers;
-        fine.entry.infer(store, x, h, tmp, ws, true)?;
+        fine.entry.infer(store, x, h, tmp, ws, Then::Relu)?;
         fine.up.infer_into(store, last, tmp, ws, false)?;
         h.data_mut().iter_mut().zip(tmp.data()).for_each(|(v, &u)| *v += u);
-        fine.fuse.infer(store, h, up, tmp, ws, true)?;
+        fine.fuse.infer(store, h, up, tmp, ws, Then::Relu)?;
         fine.block.infer(store, up, scratch, ws)?;
         fine.head.infer_into(store, up, h, ws, false)?;
         tensor::upsample_bilinear2x_into(out, logits)?;

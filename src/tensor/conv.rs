@@ -2,6 +2,7 @@
 //! by im2col + GEMM (Winograd for stride-1 3×3 layers), and its backward.
 
 use super::batch::{for_sample_chunks, sum_partials};
+use super::direct3x3;
 use super::gemm::{gemm, Parallelism};
 use super::im2col::{col2im_add, im2col, ColGeom};
 use super::winograd::{self, Epilogue, Problem, WinogradVariant};
@@ -161,11 +162,16 @@ pub fn conv2d_into(
 /// How [`conv2d_into_with`] computes a convolution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ConvAlgo {
-    /// Winograd for stride-1 3×3 layers with ≥ 8 channels in and out: F(4×4) when an
-    /// image has ≥ 32 output tiles of 4×4 and the batch ≥ 128, else F(2×2) when an image
-    /// has ≥ 32 tiles of 2×2 and the batch ≥ 512; otherwise im2col + GEMM (so small
+    /// [`ConvAlgo::Direct`] for stride-1, padding-1 3×3 layers with at most 8 channels in
+    /// or out; Winograd for other stride-1 3×3 layers with ≥ 8 channels in and out: F(4×4)
+    /// when an image has ≥ 32 output tiles of 4×4 and the batch ≥ 128, else F(2×2) when an
+    /// image has ≥ 32 tiles of 2×2 and the batch ≥ 512; otherwise im2col + GEMM (so small
     /// batch-1 maps, e.g. 1×64×32×32, use im2col with a GEMM over both cores).
     Auto,
+    /// Direct loops over the input rows (stride-1, padding-1 3×3 layers only), vectorised
+    /// along the rows: exact up to f32 rounding, and faster than Winograd's 16-channel
+    /// lanes when a side has 8 channels or fewer.
+    Direct,
     /// im2col + GEMM (a 1×1 stride-1 layer is a plain GEMM).
     Im2col,
     /// Winograd F(2×2, 3×3): max relative error about 1e-6 of direct f32 conv.
@@ -190,9 +196,20 @@ pub fn conv2d_into_with(
     let s = conv_shape("conv2d", input, weight, p)?;
     check_bias("conv2d", bias, s.cout)?;
     let g = s.geom;
+    let direct = match algo {
+        ConvAlgo::Auto => direct3x3::choose(&g, s.cin, s.cout),
+        ConvAlgo::Direct if !direct3x3::fits(&g) => {
+            return Err(Error::invalid(
+                "conv2d algorithm",
+                format!("Direct needs a stride-1, padding-1 3x3 conv, got {p:?}"),
+            ));
+        }
+        algo => algo == ConvAlgo::Direct,
+    };
     let winograd = match algo {
+        _ if direct => None,
         ConvAlgo::Auto => winograd::choose(&g, s.batch, s.cin, s.cout),
-        ConvAlgo::Im2col => None,
+        ConvAlgo::Im2col | ConvAlgo::Direct => None,
         ConvAlgo::WinogradF2 | ConvAlgo::WinogradF4 => {
             if !winograd::fits(&g) {
                 return Err(Error::invalid(
@@ -205,6 +222,11 @@ pub fn conv2d_into_with(
     };
     out.resize_to(&[s.batch, s.cout, g.ho, g.wo]);
     let bias = bias.map(Tensor::data);
+    if direct {
+        let epilogue = Epilogue { bias, relu: fuse_relu };
+        direct3x3::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, epilogue);
+        return Ok(());
+    }
     if let Some(variant) = winograd {
         let epilogue = Epilogue { bias, relu: fuse_relu };
         winograd::conv3x3(input.data(), weight.data(), s.problem(), out.data_mut(), ws, variant, epilogue);

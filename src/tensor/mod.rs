@@ -6,6 +6,7 @@ mod channels;
 mod conv;
 mod conv_transpose;
 mod dense;
+mod direct3x3;
 mod elementwise;
 mod gemm;
 mod im2col;

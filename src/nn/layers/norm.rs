@@ -1,7 +1,7 @@
 //! [`GroupNorm`]: normalization that works at batch 1, with PyTorch's parameter names
 //! (`{prefix}.weight` = γ, initialised to 1; `{prefix}.bias` = β, initialised to 0).
 
-use crate::nn::ops::{group_norm, group_norm_forward};
+use crate::nn::ops::{group_norm, group_norm_forward, group_norm_infer, Then};
 use crate::nn::{ParamId, ParamStore, Tape, Var};
 use crate::tensor::Tensor;
 use crate::{Error, Result};
@@ -49,6 +49,24 @@ impl GroupNorm {
         out.resize_to(x.shape());
         let (g, b) = (store.get(self.weight).data(), store.get(self.bias).data());
         group_norm_forward(x, g, b, self.groups, self.eps, out.data_mut());
+        Ok(())
+    }
+
+    /// The normalization into `out` with `then` fused ([`group_norm_infer`]), no tape.
+    /// With [`Then::AddRelu`], `out` must already hold the residual (the input's shape).
+    pub fn infer_then(&self, store: &ParamStore, x: &Tensor, then: Then, out: &mut Tensor) -> Result<()> {
+        let c = store.get(self.weight).len();
+        let [_, xc, _, _] = x.dims4("group_norm")?;
+        if xc != c {
+            return Err(Error::shape("group_norm", format!("input {:?} for {c} channels", x.shape())));
+        }
+        if then == Then::AddRelu && out.shape() != x.shape() {
+            let msg = format!("residual {:?} for input {:?}", out.shape(), x.shape());
+            return Err(Error::shape("group_norm", msg));
+        }
+        out.resize_to(x.shape());
+        let (g, b) = (store.get(self.weight).data(), store.get(self.bias).data());
+        group_norm_infer(x, g, b, self.groups, self.eps, then, out.data_mut());
         Ok(())
     }
 }

@@ -65,31 +65,87 @@ pub fn group_norm_forward(
     out: &mut [f32],
 ) -> Vec<(f32, f32)> {
     let s = input.shape();
-    let (c, hw) = (s[1], s[2] * s[3]);
-    let cg = c / groups;
-    let m = cg * hw;
+    let m = s[1] / groups * s[2] * s[3];
     debug_assert_eq!(out.len(), input.len());
     if m == 0 {
         return vec![(0.0, 1.0 / eps.sqrt()); s[0] * groups];
     }
+    let affine = Affine { gamma, beta, groups, eps, hw: s[2] * s[3] };
     input
         .data()
         .par_chunks(m)
         .zip(out.par_chunks_mut(m))
         .enumerate()
-        .map(|(ng, (block, out))| {
-            let mean = (block.chunks(hw).map(lane_sum).sum::<f64>() / m as f64) as f32;
-            let var = block.chunks(hw).map(|plane| centred_squares(plane, mean)).sum::<f64>() / m as f64;
-            let rstd = (1.0 / (var + eps as f64).sqrt()) as f32;
-            for (j, (plane, o)) in block.chunks(hw).zip(out.chunks_mut(hw)).enumerate() {
-                let ch = (ng % groups) * cg + j;
-                let scale = gamma[ch] * rstd;
-                let shift = beta[ch] - mean * scale;
-                o.iter_mut().zip(plane).for_each(|(o, &x)| *o = x * scale + shift);
-            }
-            (mean, rstd)
-        })
+        .map(|(ng, (block, out))| affine.block(ng, block, out, Then::Store))
         .collect()
+}
+
+/// What the inference forward does with each normalized value `v` on its way into `out`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Then {
+    /// `out = v`.
+    Store,
+    /// `out = max(v, 0)`.
+    Relu,
+    /// `out = max(out + v, 0)`: a residual block's sum and activation.
+    AddRelu,
+}
+
+/// [`group_norm_forward`] with the activation (and residual sum) `then` fused into its
+/// last pass, and no statistics returned, so it allocates nothing. The values are
+/// those of [`group_norm_forward`] followed by the separate element-wise steps, bit for bit.
+pub fn group_norm_infer(
+    input: &Tensor,
+    gamma: &[f32],
+    beta: &[f32],
+    groups: usize,
+    eps: f32,
+    then: Then,
+    out: &mut [f32],
+) {
+    let s = input.shape();
+    let m = s[1] / groups * s[2] * s[3];
+    debug_assert_eq!(out.len(), input.len());
+    if m == 0 {
+        return;
+    }
+    let affine = Affine { gamma, beta, groups, eps, hw: s[2] * s[3] };
+    input.data().par_chunks(m).zip(out.par_chunks_mut(m)).enumerate().for_each(|(ng, (block, out))| {
+        affine.block(ng, block, out, then);
+    });
+}
+
+/// The affine parameters and sizes of one normalization.
+struct Affine<'a> {
+    gamma: &'a [f32],
+    beta: &'a [f32],
+    groups: usize,
+    eps: f32,
+    hw: usize,
+}
+
+impl Affine<'_> {
+    /// Normalizes one sample-group block (`cg` planes of `hw`; `ng` = sample · groups +
+    /// group) into `out`, and returns its `(μ, 1/√(σ²+ε))`.
+    fn block(&self, ng: usize, block: &[f32], out: &mut [f32], then: Then) -> (f32, f32) {
+        let (hw, m) = (self.hw, block.len());
+        let cg = m / hw;
+        let mean = (block.chunks(hw).map(lane_sum).sum::<f64>() / m as f64) as f32;
+        let var = block.chunks(hw).map(|plane| centred_squares(plane, mean)).sum::<f64>() / m as f64;
+        let rstd = (1.0 / (var + self.eps as f64).sqrt()) as f32;
+        for (j, (plane, o)) in block.chunks(hw).zip(out.chunks_mut(hw)).enumerate() {
+            let ch = (ng % self.groups) * cg + j;
+            let scale = self.gamma[ch] * rstd;
+            let shift = self.beta[ch] - mean * scale;
+            let pairs = o.iter_mut().zip(plane);
+            match then {
+                Then::Store => pairs.for_each(|(o, &x)| *o = x * scale + shift),
+                Then::Relu => pairs.for_each(|(o, &x)| *o = (x * scale + shift).max(0.0)),
+                Then::AddRelu => pairs.for_each(|(o, &x)| *o = (*o + (x * scale + shift)).max(0.0)),
+            }
+        }
+        (mean, rstd)
+    }
 }
 
 /// The backward of one sample-group block (`cg` planes of `hw`): writes `∂x` into `dx` and

@@ -13,7 +13,7 @@ pub use activation::{relu, relu_mask_in_place, sigmoid, sigmoid_f32};
 pub use arith::{add, dot_const, mean, mul, scale, sum};
 pub use concat::concat_channels;
 pub use conv::{conv2d, conv_transpose2d};
-pub use group_norm::{group_norm, group_norm_forward};
+pub use group_norm::{group_norm, group_norm_forward, group_norm_infer, Then};
 pub use loss::{
     dual_objective, softplus_f32, weighted_logistic, weighted_logistic_channels, DualLossWeights,
 };

@@ -1,0 +1,405 @@
+//! Direct 3×3 convolution (stride 1, padding 1, dilation 1) for layers with at most 8
+//! channels on one side: a fine level's 3 → 8 and 8 → 8, a stem's 3 → 16.
+//!
+//! Winograd works on 16-channel lanes, so an 8-channel layer computes twice its channels
+//! on each side (four times the work); im2col copies the input nine times. Here each
+//! output row is computed straight from the input rows: for a pass of 4 output channels ×
+//! 3 strips of 8 pixels (12 accumulators), every tap loads 3 input vectors and broadcasts
+//! 4 weights, then does 12 fused multiply-adds. The input rows a block of output rows
+//! reads are first copied, zero-padded, into the block's scratch, so no load needs a
+//! bounds test and the borders need no special case.
+//!
+//! Blocks of output rows are spread over the pool, each with its own scratch. The AVX2
+//! kernel ([`simd`]) and the generic one compute the same sums in the same order (the
+//! generic one without fused rounding); tests check both against direct loops.
+
+use rayon::prelude::*;
+
+use super::im2col::ColGeom;
+use super::winograd::{Epilogue, Problem};
+use super::workspace::Workspace;
+
+/// Pixels per strip (one 256-bit vector of f32).
+const STRIP: usize = 8;
+/// Output channels per pass.
+const KB: usize = 4;
+/// Strips per pass.
+const SB: usize = 3;
+/// Output rows per block, at most.
+const BLOCK_ROWS: usize = 16;
+
+/// Whether this path can compute a convolution with geometry `g`.
+pub(crate) fn fits(g: &ColGeom) -> bool {
+    (g.kh, g.kw) == (3, 3) && g.stride == (1, 1) && g.dilation == (1, 1) && g.padding == (1, 1)
+}
+
+/// Whether the automatic choice takes this path: a layer it fits with at most 8 channels
+/// in or out (where Winograd's 16-channel lanes would be at least half padding).
+pub(crate) fn choose(g: &ColGeom, cin: usize, cout: usize) -> bool {
+    fits(g) && cin.min(cout) <= 8
+}
+
+/// Padded row length: one zero column on the left, the image, and zeros up to the end
+/// of the last strip plus its two right taps.
+fn padded_width(w: usize) -> usize {
+    w.div_ceil(STRIP) * STRIP + 2
+}
+
+/// Output rows per block: at most [`BLOCK_ROWS`], and at least two blocks per worker when
+/// the batch has that many rows.
+fn rows_per_block(batch: usize, h: usize) -> usize {
+    let threads = rayon::current_num_threads().max(1);
+    (batch * h / (2 * threads)).clamp(1, BLOCK_ROWS).min(h)
+}
+
+/// `x` `[N, Cin, H, W]` convolved with `weight` `[Cout, Cin, 3, 3]` (padding 1) into `out`
+/// `[N, Cout, H, W]`, with `epilogue` (bias, ReLU) applied. `p.padding` must be `(1, 1)`.
+pub(crate) fn conv3x3(
+    x: &[f32],
+    weight: &[f32],
+    p: Problem,
+    out: &mut [f32],
+    ws: &mut Workspace,
+    epilogue: Epilogue,
+) {
+    debug_assert_eq!(p.padding, (1, 1));
+    let (h, w) = (p.h, p.w);
+    if p.batch == 0 || p.cout == 0 || h == 0 || w == 0 {
+        return;
+    }
+    let plane = h * w;
+    let rpb = rows_per_block(p.batch, h);
+    let blocks_per_image = h.div_ceil(rpb);
+    let blocks = p.batch * blocks_per_image;
+    let mut by_block: Vec<Vec<&mut [f32]>> = (0..blocks).map(|_| Vec::with_capacity(p.cout)).collect();
+    for (nk, pl) in out[..p.batch * p.cout * plane].chunks_mut(plane).enumerate() {
+        let n = nk / p.cout;
+        for (g, rows) in pl.chunks_mut(rpb * w).enumerate() {
+            by_block[n * blocks_per_image + g].push(rows);
+        }
+    }
+    let threads = rayon::current_num_threads().max(1);
+    let per_group = blocks.div_ceil(threads.min(blocks));
+    let groups = blocks.div_ceil(per_group);
+    let wp = padded_width(w);
+    let band_len = p.cin * (rpb + 2) * wp;
+    let bufs = ws.buffers(groups, band_len);
+    let use_simd = simd::available();
+    by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(|(gi, (outs, buf))| {
+        for (j, planes) in outs.iter_mut().enumerate() {
+            let b = gi * per_group + j;
+            let (n, g) = (b / blocks_per_image, b % blocks_per_image);
+            let y0 = g * rpb;
+            let rows = rpb.min(h - y0);
+            let band = &mut buf[..p.cin * (rows + 2) * wp];
+            fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
+            let block = Block { band, rows, wp, w, cin: p.cin, weight, epilogue };
+            for k0 in (0..p.cout).step_by(KB) {
+                let kn = KB.min(p.cout - k0);
+                let dst = &mut planes[k0..k0 + kn];
+                if use_simd {
+                    simd::block(&block, k0, dst);
+                } else {
+                    generic_block(&block, k0, dst);
+                }
+            }
+        }
+    });
+}
+
+/// Input rows `y0 − 1 .. y0 + rows + 1` of every channel of one image (`[Cin, H, W]`),
+/// zero outside the image, each at column 1 of a zero row of `wp`, into `band`
+/// (`[Cin, rows + 2, wp]`).
+fn fill_band(image: &[f32], p: &Problem, y0: usize, rows: usize, wp: usize, band: &mut [f32]) {
+    let (h, w) = (p.h, p.w);
+    for (c, chan) in band.chunks_exact_mut((rows + 2) * wp).enumerate() {
+        for (r, row) in chan.chunks_exact_mut(wp).enumerate() {
+            let y = (y0 + r).checked_sub(1).filter(|&y| y < h);
+            row[0] = 0.0;
+            match y {
+                Some(y) => row[1..=w].copy_from_slice(&image[(c * h + y) * w..][..w]),
+                None => row[1..=w].fill(0.0),
+            }
+            row[w + 1..].fill(0.0);
+        }
+    }
+}
+
+/// What every pass over one block of output rows reads.
+pub(crate) struct Block<'a> {
+    /// `[Cin, rows + 2, wp]`: the padded input rows ([`fill_band`]).
+    band: &'a [f32],
+    rows: usize,
+    wp: usize,
+    w: usize,
+    cin: usize,
+    weight: &'a [f32],
+    epilogue: Epilogue<'a>,
+}
+
+impl Block<'_> {
+    /// The weight of output channel `k`, input channel `c`, tap `t` (`3 ky + kx`).
+    #[inline(always)]
+    fn weight(&self, k: usize, c: usize, t: usize) -> f32 {
+        self.weight[(k * self.cin + c) * 9 + t]
+    }
+
+    /// Padded input row `r` (band-local, so output row `r` reads rows `r .. r + 3`) of
+    /// channel `c`.
+    #[inline(always)]
+    fn row(&self, c: usize, r: usize) -> &[f32] {
+        &self.band[(c * (self.rows + 2) + r) * self.wp..][..self.wp]
+    }
+
+    /// `relu?(v + bias[k])`.
+    #[inline(always)]
+    fn finish(&self, k: usize, v: f32) -> f32 {
+        let v = v + self.epilogue.bias.map_or(0.0, |b| b[k]);
+        if self.epilogue.relu {
+            v.max(0.0)
+        } else {
+            v
+        }
+    }
+}
+
+/// The block's output rows of channels `k0 .. k0 + dst.len()` (each `dst` entry that
+/// channel's rows of the block), without SIMD.
+fn generic_block(b: &Block, k0: usize, dst: &mut [&mut [f32]]) {
+    let strips = b.w.div_ceil(STRIP);
+    for r in 0..b.rows {
+        let mut s0 = 0;
+        while s0 < strips {
+            let sn = SB.min(strips - s0);
+            let mut acc = [[[0.0f32; STRIP]; SB]; KB];
+            for c in 0..b.cin {
+                for ky in 0..3 {
+                    let row = b.row(c, r + ky);
+                    for kx in 0..3 {
+                        for (k, acc_k) in acc.iter_mut().enumerate().take(dst.len()) {
+                            let wt = b.weight(k0 + k, c, 3 * ky + kx);
+                            for (s, acc_ks) in acc_k.iter_mut().enumerate().take(sn) {
+                                let x0 = (s0 + s) * STRIP + kx;
+                                for (a, &v) in acc_ks.iter_mut().zip(&row[x0..x0 + STRIP]) {
+                                    *a += wt * v;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            for (k, out) in dst.iter_mut().enumerate() {
+                let out_row = &mut out[r * b.w..(r + 1) * b.w];
+                for (s, lane) in acc[k].iter().enumerate().take(sn) {
+                    let x0 = (s0 + s) * STRIP;
+                    let n = STRIP.min(b.w - x0);
+                    for (o, &v) in out_row[x0..x0 + n].iter_mut().zip(lane) {
+                        *o = b.finish(k0 + k, v);
+                    }
+                }
+            }
+            s0 += sn;
+        }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+mod simd {
+    pub(crate) fn available() -> bool {
+        false
+    }
+
+    pub(crate) fn block(_: &super::Block, _: usize, _: &mut [&mut [f32]]) {
+        unreachable!("available() is false off x86-64")
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    //! The AVX2 + FMA kernel. Unsafe code is limited to unaligned 8-float loads from rows
+    //! whose length is checked before the loop that reads them, and to calling
+    //! `#[target_feature]` functions after [`available`] confirmed AVX2 and FMA.
+    #![allow(unsafe_code)] // reason: a measured SIMD kernel; every unsafe entry has a SAFETY note
+
+    use std::arch::x86_64::*;
+
+    use super::{Block, KB, SB, STRIP};
+
+    /// In unit tests, forces the generic kernel (to check it against this one).
+    #[cfg(test)]
+    pub(super) static GENERIC_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+    /// Whether the SIMD kernel can run on this CPU.
+    pub(crate) fn available() -> bool {
+        #[cfg(test)]
+        if GENERIC_ONLY.load(std::sync::atomic::Ordering::SeqCst) {
+            return false;
+        }
+        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+    }
+
+    /// [`super::generic_block`] with AVX2 + FMA. Callers check [`available`].
+    pub(crate) fn block(b: &Block, k0: usize, dst: &mut [&mut [f32]]) {
+        // SAFETY: `available()` was checked by the caller: the CPU has AVX2 and FMA.
+        unsafe {
+            match dst.len() {
+                4 => rows::<4>(b, k0, dst),
+                3 => rows::<3>(b, k0, dst),
+                2 => rows::<2>(b, k0, dst),
+                _ => rows::<1>(b, k0, dst),
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn rows<const K: usize>(b: &Block, k0: usize, dst: &mut [&mut [f32]]) {
+        let strips = b.w.div_ceil(STRIP);
+        for r in 0..b.rows {
+            let mut s0 = 0;
+            while s0 + SB <= strips {
+                let acc = pass::<K, SB>(b, k0, r, s0);
+                store(b, k0, r, s0, &acc, dst);
+                s0 += SB;
+            }
+            match strips - s0 {
+                2 => store(b, k0, r, s0, &pass::<K, 2>(b, k0, r, s0), dst),
+                1 => store(b, k0, r, s0, &pass::<K, 1>(b, k0, r, s0), dst),
+                _ => {}
+            }
+        }
+    }
+
+    /// The sums of `K` output channels from `k0` over `S` strips from strip `s0` of output
+    /// row `r`.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn pass<const K: usize, const S: usize>(
+        b: &Block,
+        k0: usize,
+        r: usize,
+        s0: usize,
+    ) -> [[__m256; S]; K] {
+        debug_assert!(K <= KB && S <= SB);
+        let mut acc = [[_mm256_setzero_ps(); S]; K];
+        let x0 = s0 * STRIP;
+        for c in 0..b.cin {
+            let w = &b.weight[(k0 * b.cin + c) * 9..];
+            for ky in 0..3 {
+                let row = b.row(c, r + ky);
+                // the last load of this pass reads row[x0 + 2 + (S − 1)·8 ..][..8]
+                assert!(x0 + S * STRIP + 2 <= row.len());
+                for kx in 0..3 {
+                    let mut v = [_mm256_setzero_ps(); S];
+                    for (s, v) in v.iter_mut().enumerate() {
+                        // SAFETY: x0 + s·8 + kx + 8 ≤ x0 + S·8 + 2 ≤ row.len() (asserted above).
+                        *v = _mm256_loadu_ps(row.as_ptr().add(x0 + s * STRIP + kx));
+                    }
+                    for (k, acc) in acc.iter_mut().enumerate() {
+                        let wt = _mm256_set1_ps(w[k * b.cin * 9 + 3 * ky + kx]);
+                        for (a, &v) in acc.iter_mut().zip(&v) {
+                            *a = _mm256_fmadd_ps(wt, v, *a);
+                        }
+                    }
+                }
+            }
+        }
+        acc
+    }
+
+    /// Bias, ReLU and the store of one pass's sums into row `r` of the `K` planes `dst`.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn store<const K: usize, const S: usize>(
+        b: &Block,
+        k0: usize,
+        r: usize,
+        s0: usize,
+        acc: &[[__m256; S]; K],
+        dst: &mut [&mut [f32]],
+    ) {
+        for (k, (acc, out)) in acc.iter().zip(dst.iter_mut()).enumerate() {
+            let bias = _mm256_set1_ps(b.epilogue.bias.map_or(0.0, |bias| bias[k0 + k]));
+            let out_row = &mut out[r * b.w..(r + 1) * b.w];
+            for (s, &a) in acc.iter().enumerate() {
+                let mut v = _mm256_add_ps(a, bias);
+                if b.epilogue.relu {
+                    v = _mm256_max_ps(v, _mm256_setzero_ps());
+                }
+                let x0 = (s0 + s) * STRIP;
+                if x0 + STRIP <= b.w {
+                    let o = &mut out_row[x0..x0 + STRIP];
+                    // SAFETY: `o` holds 8 writable f32; storeu needs no alignment.
+                    _mm256_storeu_ps(o.as_mut_ptr(), v);
+                } else {
+                    let mut lane = [0.0f32; STRIP];
+                    // SAFETY: `lane` holds 8 writable f32.
+                    _mm256_storeu_ps(lane.as_mut_ptr(), v);
+                    out_row[x0..].copy_from_slice(&lane[..b.w - x0]);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use std::sync::atomic::Ordering;
+
+    /// Direct loops in f64.
+    fn naive(x: &[f32], weight: &[f32], p: &Problem, bias: Option<&[f32]>, relu: bool) -> Vec<f32> {
+        let (h, w) = (p.h as isize, p.w as isize);
+        let mut out = vec![0.0f32; p.batch * p.cout * p.h * p.w];
+        for n in 0..p.batch {
+            for k in 0..p.cout {
+                for y in 0..h {
+                    for xx in 0..w {
+                        let mut s = f64::from(bias.map_or(0.0, |b| b[k]));
+                        for c in 0..p.cin {
+                            for t in 0..9 {
+                                let (iy, ix) = (y + (t / 3) as isize - 1, xx + (t % 3) as isize - 1);
+                                if (0..h).contains(&iy) && (0..w).contains(&ix) {
+                                    let v = x[((n * p.cin + c) * p.h + iy as usize) * p.w + ix as usize];
+                                    s += f64::from(v) * f64::from(weight[(k * p.cin + c) * 9 + t]);
+                                }
+                            }
+                        }
+                        let s = s as f32;
+                        out[((n * p.cout + k) * p.h + y as usize) * p.w + xx as usize] =
+                            if relu { s.max(0.0) } else { s };
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn values(len: usize, seed: usize) -> Vec<f32> {
+        (0..len).map(|i| (((i + seed) * 7919 % 2003) as f32 / 1001.5) - 1.0).collect()
+    }
+
+    /// Sizes that are and are not multiples of the strip and of the passes, one row,
+    /// channel counts that are and are not multiples of 4, batch 1 and several.
+    #[test]
+    fn both_kernels_match_direct_loops() {
+        let cases =
+            [(1, 3, 8, 7, 17), (2, 8, 8, 20, 48), (3, 5, 3, 1, 9), (1, 8, 16, 5, 8), (2, 16, 6, 9, 26)];
+        for generic in [false, true] {
+            simd::GENERIC_ONLY.store(generic, Ordering::SeqCst);
+            for (i, &(batch, cin, cout, h, w)) in cases.iter().enumerate() {
+                let p = Problem { batch, cin, cout, h, w, padding: (1, 1) };
+                let x = values(batch * cin * h * w, i);
+                let wt = values(cout * cin * 9, 100 + i);
+                let bias = values(cout, 200 + i);
+                for (b, relu) in [(None, false), (Some(&bias[..]), true)] {
+                    let want = naive(&x, &wt, &p, b, relu);
+                    let mut out = vec![f32::NAN; want.len()];
+                    conv3x3(&x, &wt, p, &mut out, &mut Workspace::new(), Epilogue { bias: b, relu });
+                    let err = out.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+                    assert!(err < 1e-4, "generic {generic}, case {i}, relu {relu}: max error {err}");
+                }
+            }
+        }
+        simd::GENERIC_ONLY.store(false, Ordering::SeqCst);
+    }
+}
