@@ -193,3 +193,21 @@ fn shape_mismatches_are_errors() {
     )
     .is_err());
 }
+
+/// Up-convolutions (kernel = stride: every output pixel takes one input pixel, the
+/// decoder's 2×2 stride-2 layers) take a path of their own; with bias and fused ReLU.
+#[test]
+fn up_convolutions_match_direct_loops() {
+    for (k, (batch, cin, cout, h, w)) in [(2, (2, 5, 3, 7, 6)), (1, (1, 4, 2, 3, 5)), (3, (1, 16, 8, 4, 9))] {
+        let x = random(&[batch, cin, h, w], 81);
+        let wt = random(&[cin, cout, k, k], 82);
+        let b = random(&[cout], 83);
+        let p = ConvTranspose2dParams::stride(k);
+        let want = conv_transpose2d_naive(&x, &wt, Some(&b), p);
+        assert!(rel_err(&conv_transpose2d(&x, &wt, Some(&b), p).unwrap(), &want) < 1e-5, "k = {k}");
+        let mut out = Tensor::zeros(&[1]);
+        let mut ws = pileseg::tensor::Workspace::new();
+        pileseg::tensor::conv_transpose2d_into(&x, &wt, Some(&b), p, &mut out, &mut ws, true).unwrap();
+        assert!(rel_err(&out, &want.relu()) < 1e-5, "k = {k}, fused ReLU");
+    }
+}

@@ -127,22 +127,31 @@ fn distance_map((width, height): (usize, usize), centre: (usize, usize), out: &m
 }
 
 /// Bilinear resampling of the plane `src` (`sw × sh`) to `dst` (pixel centres aligned,
-/// edges clamped).
+/// edges clamped). Each output row blends two source rows; when the widths match (a
+/// 320×240 map from the 320×256 working size) the columns need no interpolation.
 pub fn resize_bilinear(src: &[f32], (sw, sh): (usize, usize), dst: &mut Raster<f32>) {
     let (dw, dh) = (dst.width, dst.height);
     let fx = sw as f32 / dw as f32;
     let fy = sh as f32 / dh as f32;
-    for y in 0..dh {
+    for (y, out) in dst.data.chunks_exact_mut(dw).enumerate().take(dh) {
         let syf = ((y as f32 + 0.5) * fy - 0.5).clamp(0.0, (sh - 1) as f32);
         let (y0, ty) = (syf as usize, syf.fract());
         let y1 = (y0 + 1).min(sh - 1);
-        for x in 0..dw {
+        let (r0, r1) = (&src[y0 * sw..(y0 + 1) * sw], &src[y1 * sw..(y1 + 1) * sw]);
+        if sw == dw {
+            // x samples x exactly: tx = 0 and `a · 1 + b · 0 = a`, as in the general path
+            for ((o, &top), &bottom) in out.iter_mut().zip(r0).zip(r1) {
+                *o = top * (1.0 - ty) + bottom * ty;
+            }
+            continue;
+        }
+        for (x, o) in out.iter_mut().enumerate() {
             let sxf = ((x as f32 + 0.5) * fx - 0.5).clamp(0.0, (sw - 1) as f32);
             let (x0, tx) = (sxf as usize, sxf.fract());
             let x1 = (x0 + 1).min(sw - 1);
-            let top = src[y0 * sw + x0] * (1.0 - tx) + src[y0 * sw + x1] * tx;
-            let bottom = src[y1 * sw + x0] * (1.0 - tx) + src[y1 * sw + x1] * tx;
-            dst.data[y * dw + x] = top * (1.0 - ty) + bottom * ty;
+            let top = r0[x0] * (1.0 - tx) + r0[x1] * tx;
+            let bottom = r1[x0] * (1.0 - tx) + r1[x1] * tx;
+            *o = top * (1.0 - ty) + bottom * ty;
         }
     }
 }
@@ -207,5 +216,23 @@ mod tests {
         resize_bilinear(&src.data, (4, 2), &mut big);
         assert_eq!(big.data[0], 0.0);
         assert_eq!(big.data[31], 7.0);
+    }
+
+    /// The equal-width path gives what the formula gives with its column taps.
+    #[test]
+    fn bilinear_between_equal_widths_is_the_formula() {
+        let (sw, sh, dh) = (5, 3, 7);
+        let src: Vec<f32> = (0..sw * sh).map(|i| (i * 37 % 11) as f32 / 11.0).collect();
+        let mut dst = Raster::filled(sw, dh, 0.0f32);
+        resize_bilinear(&src, (sw, sh), &mut dst);
+        for y in 0..dh {
+            let syf = ((y as f32 + 0.5) * sh as f32 / dh as f32 - 0.5).clamp(0.0, (sh - 1) as f32);
+            let (y0, ty) = (syf as usize, syf.fract());
+            let y1 = (y0 + 1).min(sh - 1);
+            for x in 0..sw {
+                let want = src[y0 * sw + x] * (1.0 - ty) + src[y1 * sw + x] * ty;
+                assert_eq!(*dst.get(x, y), want, "({x}, {y})");
+            }
+        }
     }
 }

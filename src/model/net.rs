@@ -96,15 +96,14 @@ impl ResBlock {
         ops::relu(tape, sum)
     }
 
-    /// In place on `x`, with scratch tensors (the first two used).
+    /// In place on `x`, with two scratch tensors (which end with `x`'s shape).
     fn infer(
         &self,
         s: &ParamStore,
         x: &mut Tensor,
-        scratch: &mut [Tensor; 3],
+        [t0, t1]: [&mut Tensor; 2],
         ws: &mut Workspace,
     ) -> Result<()> {
-        let [t0, t1, _] = scratch;
         self.a.infer(s, x, t1, t0, ws, Then::Relu)?;
         self.b.infer(s, t1, x, t0, ws, Then::AddRelu)
     }
@@ -175,30 +174,20 @@ pub struct Network {
 }
 
 /// Reusable buffers of [`Network::infer`]: after the first call at a size, none allocates.
-#[derive(Debug)]
+/// Each tensor keeps one shape from call to call (so scratch is per level, not shared),
+/// since a tensor that grows back zero-fills what it regains.
+#[derive(Debug, Default)]
 pub struct NetworkBuffers {
     ws: Workspace,
     skips: Vec<Tensor>,
-    scratch: [Tensor; 3],
-    dec: Tensor,
+    /// Per encoder level: two scratch tensors.
+    enc: Vec<[Tensor; 2]>,
+    /// Per decoder step: the up-convolution plus the skip, the fused output, a scratch.
+    dec: Vec<[Tensor; 3]>,
     out: Tensor,
     half: Tensor,
-    fine: [Tensor; 4],
-}
-
-impl Default for NetworkBuffers {
-    fn default() -> Self {
-        let e = || Tensor::zeros(&[0]);
-        NetworkBuffers {
-            ws: Workspace::new(),
-            skips: Vec::new(),
-            scratch: [e(), e(), e()],
-            dec: e(),
-            out: e(),
-            half: e(),
-            fine: [e(), e(), e(), e()],
-        }
-    }
+    /// The fine level: its features, two scratch tensors, the correction, the logits.
+    fine: [Tensor; 5],
 }
 
 impl Network {
@@ -302,9 +291,11 @@ impl Network {
         buffers: &'b mut NetworkBuffers,
     ) -> Result<&'b Tensor> {
         self.check_input(x.shape())?;
-        let NetworkBuffers { ws, skips, scratch, dec, out, half, fine: fine_buffers } = buffers;
-        let levels = self.levels.len();
-        skips.resize_with(levels, || Tensor::zeros(&[0]));
+        let NetworkBuffers { ws, skips, enc, dec, out, half, fine: fine_buffers } = buffers;
+        let (levels, steps) = (self.levels.len(), self.ups.len());
+        skips.resize_with(levels, Tensor::default);
+        enc.resize_with(levels, Default::default);
+        dec.resize_with(steps, Default::default);
         let coarse_input = match self.fine {
             Some(_) => {
                 tensor::subsample2x_into(x, half)?;
@@ -312,34 +303,35 @@ impl Network {
             }
             None => x,
         };
-        for (l, level) in self.levels.iter().enumerate() {
+        for (l, (level, [t0, t1])) in self.levels.iter().zip(enc.iter_mut()).enumerate() {
             let (done, rest) = skips.split_at_mut(l);
             let src = if l == 0 { coarse_input } else { &done[l - 1] };
-            level.entry.infer(store, src, &mut rest[0], &mut scratch[0], ws, Then::Relu)?;
+            level.entry.infer(store, src, &mut rest[0], t0, ws, Then::Relu)?;
             for block in &level.blocks {
-                block.infer(store, &mut rest[0], scratch, ws)?;
+                block.infer(store, &mut rest[0], [&mut *t0, &mut *t1], ws)?;
             }
         }
         for (k, up) in self.ups.iter().enumerate() {
-            let src = if k == 0 { &skips[levels - 1] } else { &*dec };
-            up.up.infer_into(store, src, &mut scratch[0], ws, false)?;
+            let (before, after) = dec.split_at_mut(k);
+            let src = if k == 0 { &skips[levels - 1] } else { &before[k - 1][1] };
+            let [sum, fused, tmp] = &mut after[0];
+            up.up.infer_into(store, src, sum, ws, false)?;
             let skip = &skips[levels - 2 - k];
-            scratch[0].data_mut().iter_mut().zip(skip.data()).for_each(|(v, &s)| *v += s);
-            let [s0, s1, _] = scratch;
-            up.fuse.infer(store, s0, dec, s1, ws, Then::Relu)?;
+            sum.data_mut().iter_mut().zip(skip.data()).for_each(|(v, &s)| *v += s);
+            up.fuse.infer(store, sum, fused, tmp, ws, Then::Relu)?;
         }
-        let last = if levels == 1 { &skips[0] } else { &*dec };
+        let last = if steps == 0 { &skips[0] } else { &dec[steps - 1][1] };
         self.head.infer_into(store, last, out, ws, false)?;
         let Some(fine) = &self.fine else { return Ok(out) };
-        let [h, tmp, up, logits] = fine_buffers;
-        fine.entry.infer(store, x, h, tmp, ws, Then::Relu)?;
-        fine.up.infer_into(store, last, tmp, ws, false)?;
-        h.data_mut().iter_mut().zip(tmp.data()).for_each(|(v, &u)| *v += u);
-        fine.fuse.infer(store, h, up, tmp, ws, Then::Relu)?;
-        fine.block.infer(store, up, scratch, ws)?;
-        fine.head.infer_into(store, up, h, ws, false)?;
+        let [h, t0, t1, correction, logits] = fine_buffers;
+        fine.entry.infer(store, x, h, t0, ws, Then::Relu)?;
+        fine.up.infer_into(store, last, t0, ws, false)?;
+        h.data_mut().iter_mut().zip(t0.data()).for_each(|(v, &u)| *v += u);
+        fine.fuse.infer(store, h, t1, t0, ws, Then::Relu)?;
+        fine.block.infer(store, t1, [t0, h], ws)?;
+        fine.head.infer_into(store, t1, correction, ws, false)?;
         tensor::upsample_bilinear2x_into(out, logits)?;
-        logits.data_mut().iter_mut().zip(h.data()).for_each(|(v, &c)| *v += c);
+        logits.data_mut().iter_mut().zip(correction.data()).for_each(|(v, &c)| *v += c);
         Ok(logits)
     }
 }

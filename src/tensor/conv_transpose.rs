@@ -5,7 +5,7 @@
 use super::batch::{for_sample_chunks, sum_partials};
 use super::conv::{bias_grad, bias_relu, check_bias, transpose_into, Conv2dGrads};
 use super::gemm::{gemm, Parallelism};
-use super::im2col::{col2im_add, im2col, ColGeom};
+use super::im2col::{col2im_add, col2im_disjoint, im2col, ColGeom};
 use super::workspace::{with_thread_workspace, Workspace};
 use super::Tensor;
 use crate::{Error, Result};
@@ -148,9 +148,14 @@ pub fn conv_transpose2d_into(
                     false,
                     par,
                 );
-                o.fill(0.0);
-                col2im_add(&g, col, o, par == Parallelism::Rayon);
-                bias_relu(o, g.h * g.w, bias, fuse_relu);
+                let parallel = par == Parallelism::Rayon;
+                if g.disjoint() {
+                    col2im_disjoint(&g, col, o, bias, fuse_relu, parallel);
+                } else {
+                    o.fill(0.0);
+                    col2im_add(&g, col, o, parallel);
+                    bias_relu(o, g.h * g.w, bias, fuse_relu);
+                }
             }
         },
     );

@@ -29,6 +29,13 @@ impl Clone for Tensor {
     }
 }
 
+impl Default for Tensor {
+    /// The empty tensor of shape `[0]` (a buffer for the `_into` kernels to resize).
+    fn default() -> Self {
+        Tensor::zeros(&[0])
+    }
+}
+
 impl Tensor {
     /// Wraps `data` with `shape`; errors unless the element counts agree.
     pub fn from_vec(shape: &[usize], data: Vec<f32>) -> Result<Self> {

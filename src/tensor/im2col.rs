@@ -40,23 +40,39 @@ impl ColGeom {
         (v < size).then_some(v)
     }
 
+    /// The output columns `ox` whose source `ox·s − p + off` lies inside `0..w`, as a
+    /// range, and the source of its first (so the branch-free loops need no test per pixel).
+    #[inline]
+    fn inside(&self, off: usize) -> (std::ops::Range<usize>, usize) {
+        let (sw, pad, w) = (self.stride.1, self.padding.1, self.w);
+        // first ox with ox·s + off ≥ pad, and one past the last with ox·s + off < pad + w
+        let lo = pad.saturating_sub(off).div_ceil(sw);
+        let hi = (pad + w).saturating_sub(off).div_ceil(sw).min(self.wo);
+        let lo = lo.min(hi);
+        (lo..hi, (lo * sw + off).saturating_sub(pad))
+    }
+
     /// Fills one row (channel plane `plane`, kernel offset `i, j`) of the column matrix.
     fn fill_row(&self, plane: &[f32], i: usize, j: usize, row: &mut [f32]) {
         let (sh, sw) = self.stride;
+        let (cols, first) = self.inside(j * self.dilation.1);
         for (oy, out) in row.chunks_exact_mut(self.wo).enumerate() {
             let Some(iy) = Self::source(oy, i, sh, self.padding.0, self.dilation.0, self.h) else {
                 out.fill(0.0);
                 continue;
             };
             let src = &plane[iy * self.w..(iy + 1) * self.w];
-            let off = j * self.dilation.1;
-            for (ox, o) in out.iter_mut().enumerate() {
-                let x = ox * sw + off;
-                *o = if x >= self.padding.1 && x - self.padding.1 < self.w {
-                    src[x - self.padding.1]
-                } else {
-                    0.0
-                };
+            if cols.is_empty() {
+                out.fill(0.0);
+                continue;
+            }
+            out[..cols.start].fill(0.0);
+            out[cols.end..].fill(0.0);
+            let dst = &mut out[cols.clone()];
+            if sw == 1 {
+                dst.copy_from_slice(&src[first..first + dst.len()]);
+            } else {
+                dst.iter_mut().zip(src[first..].iter().step_by(sw)).for_each(|(o, &v)| *o = v);
             }
         }
     }
@@ -64,17 +80,25 @@ impl ColGeom {
     /// Adds one row of the column matrix back into a channel plane.
     fn add_row(&self, row: &[f32], i: usize, j: usize, plane: &mut [f32]) {
         let (sh, sw) = self.stride;
+        let (cols, first) = self.inside(j * self.dilation.1);
+        if cols.is_empty() {
+            return;
+        }
         for (oy, src) in row.chunks_exact(self.wo).enumerate() {
             let Some(iy) = Self::source(oy, i, sh, self.padding.0, self.dilation.0, self.h) else { continue };
             let dst = &mut plane[iy * self.w..(iy + 1) * self.w];
-            let off = j * self.dilation.1;
-            for (ox, &v) in src.iter().enumerate() {
-                let x = ox * sw + off;
-                if x >= self.padding.1 && x - self.padding.1 < self.w {
-                    dst[x - self.padding.1] += v;
-                }
-            }
+            let src = &src[cols.clone()];
+            dst[first..].iter_mut().step_by(sw).zip(src).for_each(|(d, &v)| *d += v);
         }
+    }
+
+    /// Whether every image pixel takes exactly one column entry (kernel = stride, no
+    /// padding, dilation 1, and the image exactly covered: a ×s up-convolution).
+    pub fn disjoint(&self) -> bool {
+        (self.kh, self.kw) == self.stride
+            && self.padding == (0, 0)
+            && self.dilation == (1, 1)
+            && (self.h, self.w) == (self.ho * self.kh, self.wo * self.kw)
     }
 }
 
@@ -114,5 +138,49 @@ pub(crate) fn col2im_add(g: &ColGeom, col: &[f32], image: &mut [f32], parallel: 
         image.par_chunks_mut(plane_len).enumerate().for_each(add);
     } else {
         image.chunks_mut(plane_len).enumerate().for_each(add);
+    }
+}
+
+/// For a [`ColGeom::disjoint`] geometry: writes `relu?(col + bias[c])` into `image` (each
+/// pixel exactly once, so `image` needs no zeroing). With `parallel`, channels are spread
+/// over the rayon pool.
+pub(crate) fn col2im_disjoint(
+    g: &ColGeom,
+    col: &[f32],
+    image: &mut [f32],
+    bias: Option<&[f32]>,
+    relu: bool,
+    parallel: bool,
+) {
+    debug_assert!(g.disjoint());
+    debug_assert_eq!(image.len(), g.channels * g.h * g.w);
+    let (kh, kw, cols) = (g.kh, g.kw, g.cols());
+    let set = |(c, plane): (usize, &mut [f32])| {
+        let b = bias.map_or(0.0, |b| b[c]);
+        let f = |v: f32| if relu { (v + b).max(0.0) } else { v + b };
+        let rows = &col[c * kh * kw * cols..(c + 1) * kh * kw * cols];
+        for (oy, band) in plane.chunks_exact_mut(kh * g.w).enumerate() {
+            for (i, line) in band.chunks_exact_mut(g.w).enumerate() {
+                // the column rows of kernel row i, restricted to input row oy
+                let src = |j: usize| &rows[(i * kw + j) * cols + oy * g.wo..][..g.wo];
+                if kw == 2 {
+                    let pairs = line.chunks_exact_mut(2).zip(src(0).iter().zip(src(1)));
+                    pairs.for_each(|(px, (&a, &b))| {
+                        px[0] = f(a);
+                        px[1] = f(b);
+                    });
+                } else {
+                    for j in 0..kw {
+                        line.chunks_exact_mut(kw).zip(src(j)).for_each(|(px, &v)| px[j] = f(v));
+                    }
+                }
+            }
+        }
+    };
+    let plane_len = (g.h * g.w).max(1);
+    if parallel {
+        image.par_chunks_mut(plane_len).enumerate().for_each(set);
+    } else {
+        image.chunks_mut(plane_len).enumerate().for_each(set);
     }
 }
