@@ -315,8 +315,20 @@ fn backward_with(
             ),
         ));
     }
-    let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
     let bias = need_bias_grad.then(|| bias_grad(grad_output.data(), s.batch, s.cout, g.cols()));
+    if direct3x3::choose(&g, s.cin, s.cout) {
+        let (go, x, wt) = (grad_output.data(), input.data(), weight.data());
+        let mut grad_weight = Tensor::zeros(weight.shape());
+        direct3x3::weight_grad(x, go, s.problem(), grad_weight.data_mut(), ws);
+        let grad_input = need_input_grad.then(|| {
+            // every value is written by input_grad
+            let mut gi = super::recycle::overwritten(input.len());
+            direct3x3::input_grad(go, wt, s.problem(), &mut gi, ws);
+            Tensor::from_vec(input.shape(), gi).expect("the input's shape and length")
+        });
+        return Ok(Conv2dGrads { input: grad_input, weight: grad_weight, bias });
+    }
+    let mut grad_input = need_input_grad.then(|| Tensor::zeros(input.shape()));
     if let Some(variant) = winograd::choose(&g, s.batch, s.cin, s.cout) {
         let mut grad_weight = Tensor::zeros(weight.shape());
         if s.batch > 0 {

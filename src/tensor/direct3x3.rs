@@ -107,6 +107,125 @@ pub(crate) fn conv3x3(
     });
 }
 
+/// The input gradient of [`conv3x3`]: `gout` `[N, Cout, H, W]` into `gin` `[N, Cin, H, W]`.
+/// It is itself a padding-1 3×3 convolution of `gout`, with the kernel rotated by 180° and
+/// its channel roles swapped (built in workspace slot 0).
+pub(crate) fn input_grad(gout: &[f32], weight: &[f32], p: Problem, gin: &mut [f32], ws: &mut Workspace) {
+    let (cin, cout) = (p.cin, p.cout);
+    let mut adjoint = ws.take(0, cin * cout * 9);
+    for c in 0..cin {
+        for k in 0..cout {
+            for t in 0..9 {
+                adjoint[(c * cout + k) * 9 + t] = weight[(k * cin + c) * 9 + 8 - t];
+            }
+        }
+    }
+    let q = Problem { cin: cout, cout: cin, ..p };
+    conv3x3(gout, &adjoint[..cin * cout * 9], q, gin, ws, Epilogue::default());
+    ws.put(0, adjoint);
+}
+
+/// The weight gradient of [`conv3x3`]: `dw[k][c][t] = Σ_{n,y,x} gout[n][k][y][x] ·
+/// x[n][c][y + ky − 1][x + kx − 1]` (zero outside the image) into `dw` `[Cout, Cin, 3, 3]`.
+///
+/// Blocks of [`BLOCK_ROWS`] rows (a fixed size, so the sums do not depend on the thread
+/// count) each sum into their own partial gradient, which are then added in block order.
+/// Per block, for 4 output channels × one input row offset `ky`, 12 lane accumulators
+/// (4 channels × 3 column offsets) run along the rows.
+pub(crate) fn weight_grad(x: &[f32], gout: &[f32], p: Problem, dw: &mut [f32], ws: &mut Workspace) {
+    let (h, w, n_w) = (p.h, p.w, p.cout * p.cin * 9);
+    dw[..n_w].fill(0.0);
+    if p.batch == 0 || h == 0 || w == 0 {
+        return;
+    }
+    let plane = h * w;
+    let rpb = BLOCK_ROWS.min(h);
+    let blocks_per_image = h.div_ceil(rpb);
+    let blocks = p.batch * blocks_per_image;
+    let wp = padded_width(w);
+    let band_len = p.cin * (rpb + 2) * wp;
+    let threads = rayon::current_num_threads().max(1);
+    let per_group = blocks.div_ceil(threads.min(blocks));
+    let groups = blocks.div_ceil(per_group);
+    let mut parts_buf = ws.take(0, blocks * n_w);
+    let parts = &mut parts_buf[..blocks * n_w];
+    let bufs = ws.buffers(groups, band_len);
+    parts.par_chunks_mut(per_group * n_w).zip(bufs.par_iter_mut()).enumerate().for_each(
+        |(gi, (parts, buf))| {
+            for (j, part) in parts.chunks_exact_mut(n_w).enumerate() {
+                let b = gi * per_group + j;
+                let (n, g) = (b / blocks_per_image, b % blocks_per_image);
+                let y0 = g * rpb;
+                let rows = rpb.min(h - y0);
+                let band = &mut buf[..p.cin * (rows + 2) * wp];
+                fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
+                let grads = &gout[(n * p.cout * h + y0) * w..];
+                let sizes = (rows, wp, w, plane);
+                if simd::available() {
+                    simd::weight_grad_block(band, sizes, grads, (p.cin, p.cout), part);
+                } else {
+                    weight_grad_block(band, sizes, grads, (p.cin, p.cout), part);
+                }
+            }
+        },
+    );
+    for part in parts.chunks_exact(n_w) {
+        dw[..n_w].iter_mut().zip(part).for_each(|(d, &v)| *d += v);
+    }
+    ws.put(0, parts_buf);
+}
+
+/// One block's weight gradient into `part` (`[Cout, Cin, 3, 3]`, overwritten): `band` as
+/// [`fill_band`] makes it, `grads` the output gradient from the block's first row of
+/// channel 0 (channel `k` starts `k · plane` later).
+fn weight_grad_block(
+    band: &[f32],
+    (rows, wp, w, plane): (usize, usize, usize, usize),
+    grads: &[f32],
+    (cin, cout): (usize, usize),
+    part: &mut [f32],
+) {
+    let full = w / STRIP * STRIP;
+    for k0 in (0..cout).step_by(KB) {
+        let kn = KB.min(cout - k0);
+        for c in 0..cin {
+            for ky in 0..3 {
+                let mut acc = [[[0.0f32; STRIP]; 3]; KB];
+                let mut tail = [[0.0f32; 3]; KB];
+                for r in 0..rows {
+                    let v = &band[(c * (rows + 2) + r + ky) * wp..][..wp];
+                    let g: [&[f32]; KB] =
+                        std::array::from_fn(|k| &grads[(k0 + k.min(kn - 1)) * plane + r * w..][..w]);
+                    for s in (0..full).step_by(STRIP) {
+                        for (acc_k, g_k) in acc.iter_mut().zip(&g).take(kn) {
+                            let gs = &g_k[s..s + STRIP];
+                            for (acc_kx, kx) in acc_k.iter_mut().zip(0..3) {
+                                let vs = &v[s + kx..s + kx + STRIP];
+                                for ((a, &gv), &xv) in acc_kx.iter_mut().zip(gs).zip(vs) {
+                                    *a += gv * xv;
+                                }
+                            }
+                        }
+                    }
+                    for xx in full..w {
+                        for (tail_k, g_k) in tail.iter_mut().zip(&g).take(kn) {
+                            for (t, kx) in tail_k.iter_mut().zip(0..3) {
+                                *t += g_k[xx] * v[xx + kx];
+                            }
+                        }
+                    }
+                }
+                for k in 0..kn {
+                    for kx in 0..3 {
+                        part[((k0 + k) * cin + c) * 9 + 3 * ky + kx] =
+                            acc[k][kx].iter().sum::<f32>() + tail[k][kx];
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Input rows `y0 − 1 .. y0 + rows + 1` of every channel of one image (`[Cin, H, W]`),
 /// zero outside the image, each at column 1 of a zero row of `wp`, into `band`
 /// (`[Cin, rows + 2, wp]`).
@@ -212,6 +331,16 @@ mod simd {
     pub(crate) fn block(_: &super::Block, _: usize, _: &mut [&mut [f32]]) {
         unreachable!("available() is false off x86-64")
     }
+
+    pub(crate) fn weight_grad_block(
+        _: &[f32],
+        _: (usize, usize, usize, usize),
+        _: &[f32],
+        _: (usize, usize),
+        _: &mut [f32],
+    ) {
+        unreachable!("available() is false off x86-64")
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -304,6 +433,74 @@ mod simd {
             }
         }
         acc
+    }
+
+    /// [`super::weight_grad_block`] with AVX2 + FMA. Callers check [`available`].
+    pub(crate) fn weight_grad_block(
+        band: &[f32],
+        sizes: (usize, usize, usize, usize),
+        grads: &[f32],
+        channels: (usize, usize),
+        part: &mut [f32],
+    ) {
+        // SAFETY: `available()` was checked by the caller: the CPU has AVX2 and FMA.
+        unsafe { weight_grad_impl(band, sizes, grads, channels, part) }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn weight_grad_impl(
+        band: &[f32],
+        (rows, wp, w, plane): (usize, usize, usize, usize),
+        grads: &[f32],
+        (cin, cout): (usize, usize),
+        part: &mut [f32],
+    ) {
+        let full = w / STRIP * STRIP;
+        for k0 in (0..cout).step_by(KB) {
+            let kn = KB.min(cout - k0);
+            for c in 0..cin {
+                for ky in 0..3 {
+                    let mut acc = [[_mm256_setzero_ps(); 3]; KB];
+                    let mut tail = [[0.0f32; 3]; KB];
+                    for r in 0..rows {
+                        let v = &band[(c * (rows + 2) + r + ky) * wp..][..wp];
+                        // channels past `kn` repeat the last one; their sums are dropped
+                        let g: [&[f32]; KB] =
+                            std::array::from_fn(|k| &grads[(k0 + k.min(kn - 1)) * plane + r * w..][..w]);
+                        // the last loads read v[full − 8 + 2 ..][..8] and g[k][full − 8 ..][..8]
+                        assert!(full + 2 <= v.len());
+                        let mut s = 0;
+                        while s < full {
+                            // SAFETY: s + 8 ≤ full ≤ w = g[k].len(), and s + kx + 8 ≤ full + 2 ≤ v.len().
+                            let vs = [0, 1, 2].map(|kx| _mm256_loadu_ps(v.as_ptr().add(s + kx)));
+                            for (acc_k, g_k) in acc.iter_mut().zip(&g) {
+                                let gs = _mm256_loadu_ps(g_k.as_ptr().add(s));
+                                for (a, &x) in acc_k.iter_mut().zip(&vs) {
+                                    *a = _mm256_fmadd_ps(gs, x, *a);
+                                }
+                            }
+                            s += STRIP;
+                        }
+                        for xx in full..w {
+                            for (tail_k, g_k) in tail.iter_mut().zip(&g) {
+                                for (t, kx) in tail_k.iter_mut().zip(0..3) {
+                                    *t += g_k[xx] * v[xx + kx];
+                                }
+                            }
+                        }
+                    }
+                    for k in 0..kn {
+                        for kx in 0..3 {
+                            let mut lanes = [0.0f32; STRIP];
+                            // SAFETY: `lanes` holds 8 writable f32.
+                            _mm256_storeu_ps(lanes.as_mut_ptr(), acc[k][kx]);
+                            part[((k0 + k) * cin + c) * 9 + 3 * ky + kx] =
+                                lanes.iter().sum::<f32>() + tail[k][kx];
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Bias, ReLU and the store of one pass's sums into row `r` of the `K` planes `dst`.
@@ -401,5 +598,75 @@ mod tests {
             }
         }
         simd::GENERIC_ONLY.store(false, Ordering::SeqCst);
+    }
+
+    /// The gradients against f64 direct loops: `Σ gout · ∂y/∂x` and `Σ gout · ∂y/∂w`.
+    #[test]
+    fn gradients_match_direct_loops() {
+        let cases = [(1, 3, 8, 7, 17), (2, 8, 8, 20, 48), (3, 5, 3, 1, 9), (2, 8, 16, 37, 26)];
+        for (i, &(batch, cin, cout, h, w)) in cases.iter().enumerate() {
+            let p = Problem { batch, cin, cout, h, w, padding: (1, 1) };
+            let x = values(batch * cin * h * w, i);
+            let wt = values(cout * cin * 9, 100 + i);
+            let gout = values(batch * cout * h * w, 300 + i);
+            let (mut gin_want, mut dw_want) = (vec![0.0f64; x.len()], vec![0.0f64; wt.len()]);
+            for n in 0..batch {
+                for k in 0..cout {
+                    for y in 0..h {
+                        for xx in 0..w {
+                            let g = f64::from(gout[((n * cout + k) * h + y) * w + xx]);
+                            for c in 0..cin {
+                                for t in 0..9 {
+                                    let (iy, ix) =
+                                        ((y + t / 3).wrapping_sub(1), (xx + t % 3).wrapping_sub(1));
+                                    if iy < h && ix < w {
+                                        let xi = ((n * cin + c) * h + iy) * w + ix;
+                                        let wi = (k * cin + c) * 9 + t;
+                                        gin_want[xi] += g * f64::from(wt[wi]);
+                                        dw_want[wi] += g * f64::from(x[xi]);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            for generic in [false, true] {
+                simd::GENERIC_ONLY.store(generic, Ordering::SeqCst);
+                let mut ws = Workspace::new();
+                let mut gin = vec![f32::NAN; x.len()];
+                input_grad(&gout, &wt, p, &mut gin, &mut ws);
+                let mut dw = vec![f32::NAN; wt.len()];
+                weight_grad(&x, &gout, p, &mut dw, &mut ws);
+                for (name, got, want) in [("input", &gin, &gin_want), ("weight", &dw, &dw_want)] {
+                    let peak = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                    let err = got
+                        .iter()
+                        .zip(want.iter())
+                        .map(|(&a, &b)| (f64::from(a) - b).abs())
+                        .fold(0.0, f64::max);
+                    assert!(
+                        err / peak < 1e-5,
+                        "case {i}, generic {generic}: {name} gradient error {err} (peak {peak})"
+                    );
+                }
+            }
+            simd::GENERIC_ONLY.store(false, Ordering::SeqCst);
+        }
+    }
+
+    #[test]
+    fn the_weight_gradient_does_not_depend_on_the_thread_count() {
+        let p = Problem { batch: 2, cin: 8, cout: 8, h: 40, w: 33, padding: (1, 1) };
+        let x = values(2 * 8 * 40 * 33, 5);
+        let gout = values(2 * 8 * 40 * 33, 6);
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut dw = vec![0.0f32; 8 * 8 * 9];
+            pool.install(|| weight_grad(&x, &gout, p, &mut dw, &mut Workspace::new()));
+            dw.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!(run(1), run(2));
+        assert_eq!(run(1), run(3));
     }
 }

@@ -47,18 +47,24 @@ impl BufferCache {
 
     /// A cached buffer of capacity in `len..=2·len`, emptied, if there is one.
     fn take(&self, len: usize) -> Option<Vec<f32>> {
+        let mut v = self.take_stale(len)?;
+        v.clear();
+        Some(v)
+    }
+
+    /// [`BufferCache::take`] with the buffer's old contents left in place.
+    fn take_stale(&self, len: usize) -> Option<Vec<f32>> {
         if len < MIN_RECYCLED {
             return None;
         }
         let mut cache = self.lock();
         let cap = *cache.free.range(len..=len.saturating_mul(2)).next()?.0;
         let list = cache.free.get_mut(&cap).expect("key just found");
-        let mut v = list.pop().expect("lists are never left empty");
+        let v = list.pop().expect("lists are never left empty");
         if list.is_empty() {
             cache.free.remove(&cap);
         }
         cache.bytes -= cap * 4;
-        v.clear();
         Some(v)
     }
 
@@ -71,6 +77,20 @@ impl BufferCache {
     pub fn zeroed(&self, len: usize) -> Vec<f32> {
         match self.take(len) {
             Some(mut v) => {
+                v.resize(len, 0.0);
+                v
+            }
+            None => vec![0.0; len],
+        }
+    }
+
+    /// `len` values for a caller that writes every one of them before reading any: a cached
+    /// buffer keeps whatever it held (only elements past its old length are zeroed), so
+    /// the large memset of [`BufferCache::zeroed`] is skipped.
+    pub fn overwritten(&self, len: usize) -> Vec<f32> {
+        match self.take_stale(len) {
+            Some(mut v) => {
+                v.truncate(len);
                 v.resize(len, 0.0);
                 v
             }
@@ -136,6 +156,12 @@ pub fn zeroed(len: usize) -> Vec<f32> {
     GLOBAL.zeroed(len)
 }
 
+/// `len` values to be overwritten, in a buffer of the process-wide cache when possible
+/// ([`BufferCache::overwritten`]: the caller must write every element before reading it).
+pub fn overwritten(len: usize) -> Vec<f32> {
+    GLOBAL.overwritten(len)
+}
+
 /// Hands `v` to the process-wide cache.
 pub fn recycle(v: Vec<f32>) {
     GLOBAL.recycle(v)
@@ -199,5 +225,26 @@ mod tests {
         cache.recycle(cache.zeroed(MIN_RECYCLED));
         cache.clear();
         assert_eq!(cache.bytes(), 0);
+    }
+
+    #[test]
+    fn overwritten_buffers_keep_their_length_and_zero_only_what_is_new() {
+        let cache = BufferCache::new(DEFAULT_LIMIT);
+        let mut v = cache.zeroed(MIN_RECYCLED * 2);
+        v.iter_mut().for_each(|x| *x = 7.0);
+        v.truncate(MIN_RECYCLED);
+        v.reserve_exact(MIN_RECYCLED * 3 - v.capacity());
+        let ptr = v.as_ptr();
+        cache.recycle(v);
+        // longer than the old length: the old values stay, the new ones are zero
+        let w = cache.overwritten(MIN_RECYCLED * 2);
+        assert_eq!((w.as_ptr(), w.len()), (ptr, MIN_RECYCLED * 2));
+        assert!(w[..MIN_RECYCLED].iter().all(|&x| x == 7.0) && w[MIN_RECYCLED..].iter().all(|&x| x == 0.0));
+        cache.recycle(w);
+        // shorter: cut to the request
+        let w = cache.overwritten(MIN_RECYCLED * 3 / 2);
+        assert_eq!((w.as_ptr(), w.len()), (ptr, MIN_RECYCLED * 3 / 2));
+        // nothing cached: zeros
+        assert!(BufferCache::new(0).overwritten(5).iter().all(|&x| x == 0.0));
     }
 }

@@ -204,13 +204,15 @@ pub fn group_norm(
     let (c, hw) = (s[1], s[2] * s[3]);
     let cg = c / groups;
     let m = cg * hw;
-    let mut out = crate::tensor::recycle::zeroed(input.len());
+    // every value is written by group_norm_forward
+    let mut out = crate::tensor::recycle::overwritten(input.len());
     let stats =
         group_norm_forward(input, tape.value(gamma).data(), tape.value(beta).data(), groups, eps, &mut out);
     let out = Tensor::from_vec(&s, out)?;
     Ok(tape.record(&[x, gamma, beta], out, move |v, g, sink| {
         let (input, gv) = (v.get(x).data(), v.get(gamma).data());
-        let mut dx = crate::tensor::recycle::zeroed(input.len());
+        // every value is written by group_norm_block_backward
+        let mut dx = crate::tensor::recycle::overwritten(input.len());
         let partials: Vec<(Vec<f32>, Vec<f32>)> = input
             .par_chunks(m.max(1))
             .zip(g.data().par_chunks(m.max(1)))
