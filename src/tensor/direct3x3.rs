@@ -16,6 +16,7 @@
 use rayon::prelude::*;
 
 use super::im2col::ColGeom;
+use super::row_blocks::RowBlocks;
 use super::winograd::{Epilogue, Problem};
 use super::workspace::Workspace;
 
@@ -68,43 +69,30 @@ pub(crate) fn conv3x3(
         return;
     }
     let plane = h * w;
-    let rpb = rows_per_block(p.batch, h);
-    let blocks_per_image = h.div_ceil(rpb);
-    let blocks = p.batch * blocks_per_image;
-    let mut by_block: Vec<Vec<&mut [f32]>> = (0..blocks).map(|_| Vec::with_capacity(p.cout)).collect();
-    for (nk, pl) in out[..p.batch * p.cout * plane].chunks_mut(plane).enumerate() {
-        let n = nk / p.cout;
-        for (g, rows) in pl.chunks_mut(rpb * w).enumerate() {
-            by_block[n * blocks_per_image + g].push(rows);
-        }
-    }
-    let threads = rayon::current_num_threads().max(1);
-    let per_group = blocks.div_ceil(threads.min(blocks));
-    let groups = blocks.div_ceil(per_group);
+    let rb = RowBlocks::new(p.batch, h, rows_per_block(p.batch, h));
+    let mut by_block = rb.split_planes(out, p.cout, plane, rb.rows_per_block * w);
     let wp = padded_width(w);
-    let band_len = p.cin * (rpb + 2) * wp;
-    let bufs = ws.buffers(groups, band_len);
+    let bufs = ws.buffers(rb.runs, p.cin * (rb.rows_per_block + 2) * wp);
     let use_simd = simd::available();
-    by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(|(gi, (outs, buf))| {
-        for (j, planes) in outs.iter_mut().enumerate() {
-            let b = gi * per_group + j;
-            let (n, g) = (b / blocks_per_image, b % blocks_per_image);
-            let y0 = g * rpb;
-            let rows = rpb.min(h - y0);
-            let band = &mut buf[..p.cin * (rows + 2) * wp];
-            fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
-            let block = Block { band, rows, wp, w, cin: p.cin, weight, epilogue };
-            for k0 in (0..p.cout).step_by(KB) {
-                let kn = KB.min(p.cout - k0);
-                let dst = &mut planes[k0..k0 + kn];
-                if use_simd {
-                    simd::block(&block, k0, dst);
-                } else {
-                    generic_block(&block, k0, dst);
+    by_block.par_chunks_mut(rb.per_run).zip(bufs.par_iter_mut()).enumerate().for_each(
+        |(run, (outs, buf))| {
+            for (j, planes) in outs.iter_mut().enumerate() {
+                let (n, y0, rows) = rb.locate(run, j, h);
+                let band = &mut buf[..p.cin * (rows + 2) * wp];
+                fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
+                let block = Block { band, rows, wp, w, cin: p.cin, weight, epilogue };
+                for k0 in (0..p.cout).step_by(KB) {
+                    let kn = KB.min(p.cout - k0);
+                    let dst = &mut planes[k0..k0 + kn];
+                    if use_simd {
+                        simd::block(&block, k0, dst);
+                    } else {
+                        generic_block(&block, k0, dst);
+                    }
                 }
             }
-        }
-    });
+        },
+    );
 }
 
 /// The input gradient of [`conv3x3`]: `gout` `[N, Cout, H, W]` into `gin` `[N, Cin, H, W]`.
@@ -139,24 +127,16 @@ pub(crate) fn weight_grad(x: &[f32], gout: &[f32], p: Problem, dw: &mut [f32], w
         return;
     }
     let plane = h * w;
-    let rpb = BLOCK_ROWS.min(h);
-    let blocks_per_image = h.div_ceil(rpb);
-    let blocks = p.batch * blocks_per_image;
+    // A fixed block size: the partial sums, and so the result, do not depend on the pool.
+    let rb = RowBlocks::new(p.batch, h, BLOCK_ROWS.min(h));
     let wp = padded_width(w);
-    let band_len = p.cin * (rpb + 2) * wp;
-    let threads = rayon::current_num_threads().max(1);
-    let per_group = blocks.div_ceil(threads.min(blocks));
-    let groups = blocks.div_ceil(per_group);
-    let mut parts_buf = ws.take(0, blocks * n_w);
-    let parts = &mut parts_buf[..blocks * n_w];
-    let bufs = ws.buffers(groups, band_len);
-    parts.par_chunks_mut(per_group * n_w).zip(bufs.par_iter_mut()).enumerate().for_each(
-        |(gi, (parts, buf))| {
+    let mut parts_buf = ws.take(0, rb.blocks * n_w);
+    let parts = &mut parts_buf[..rb.blocks * n_w];
+    let bufs = ws.buffers(rb.runs, p.cin * (rb.rows_per_block + 2) * wp);
+    parts.par_chunks_mut(rb.per_run * n_w).zip(bufs.par_iter_mut()).enumerate().for_each(
+        |(run, (parts, buf))| {
             for (j, part) in parts.chunks_exact_mut(n_w).enumerate() {
-                let b = gi * per_group + j;
-                let (n, g) = (b / blocks_per_image, b % blocks_per_image);
-                let y0 = g * rpb;
-                let rows = rpb.min(h - y0);
+                let (n, y0, rows) = rb.locate(run, j, h);
                 let band = &mut buf[..p.cin * (rows + 2) * wp];
                 fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
                 let grads = &gout[(n * p.cout * h + y0) * w..];

@@ -13,6 +13,7 @@ mod im2col;
 mod pool;
 pub mod recycle;
 mod reduce;
+mod row_blocks;
 mod upsample;
 mod winograd;
 mod winograd_simd;

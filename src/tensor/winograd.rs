@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
+use super::row_blocks::RowBlocks;
 use super::winograd_simd as simd;
 use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
 use super::workspace::{aligned_mut, Workspace, ALIGN_PAD};
@@ -227,36 +228,24 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
     weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, u);
 
     // blocks of tile rows; each block gets, per output plane, the band of rows it covers
-    let rows_per_block = rows_per_block(p.batch, ty, tx);
-    let blocks_per_image = ty.div_ceil(rows_per_block);
-    let blocks = p.batch * blocks_per_image;
+    let rb = RowBlocks::new(p.batch, ty, rows_per_block(p.batch, ty, tx));
+    let rows_per_block = rb.rows_per_block;
     let plane = ho * wo;
-    let mut by_block: Vec<Vec<&mut [f32]>> = (0..blocks).map(|_| Vec::with_capacity(p.cout)).collect();
-    for (nk, pl) in out[..p.batch * p.cout * plane].chunks_mut(plane).enumerate() {
-        let n = nk / p.cout;
-        for (g, band) in pl.chunks_mut(rows_per_block * M * wo).enumerate() {
-            by_block[n * blocks_per_image + g].push(band);
-        }
-    }
-    let threads = rayon::current_num_threads().max(1);
-    let per_group = blocks.div_ceil(threads.min(blocks).max(1));
-    let groups = blocks.div_ceil(per_group);
+    let mut by_block = rb.split_planes(out, p.cout, plane, rows_per_block * M * wo);
     let max_tiles = rows_per_block * tx;
     let v_len = A * A * max_tiles * cp;
     let x_len = band_len::<M, A>(rows_per_block, w, cp);
     let scratch = v_len + A * A * max_tiles * kp + x_len;
-    let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
+    let bufs = ws.buffers(rb.runs, scratch + ALIGN_PAD);
     let u_ref = &u[..];
-    by_block.par_chunks_mut(per_group).zip(bufs.par_iter_mut()).enumerate().for_each(
-        |(gi, (block_outs, buf))| {
+    by_block.par_chunks_mut(rb.per_run).zip(bufs.par_iter_mut()).enumerate().for_each(
+        |(run, (block_outs, buf))| {
             let (xbuf, rest) = aligned_mut(buf, scratch).split_at_mut(x_len);
             let (vbuf, mbuf) = rest.split_at_mut(v_len);
             for (j, planes) in block_outs.iter_mut().enumerate() {
-                let b = gi * per_group + j;
-                let (n, g) = (b / blocks_per_image, b % blocks_per_image);
-                let ty0 = g * rows_per_block;
-                let ty1 = (ty0 + rows_per_block).min(ty);
-                let tiles = (ty1 - ty0) * tx;
+                let (n, ty0, tile_rows) = rb.locate(run, j, ty);
+                let ty1 = ty0 + tile_rows;
+                let tiles = tile_rows * tx;
                 let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
                 for t in 0..tiles {
                     let (tyy, txx) = (ty0 + t / tx, t % tx);
