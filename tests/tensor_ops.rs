@@ -57,6 +57,40 @@ proptest! {
     }
 }
 
+/// Products over the pool are cut into column blocks of sequential products: the same
+/// bits as one sequential product, whatever the thread count (the network's shapes, a
+/// row vector, odd widths, and a depth past faer's 512-deep blocking).
+#[test]
+fn pool_products_have_the_sequential_bits_on_any_thread_count() {
+    let shapes = [
+        (2, 81920, 8),
+        (1, 20480, 16),
+        (32, 5120, 144),
+        (64, 320, 576),
+        (256, 80, 64),
+        (7, 4099, 33),
+        (16, 1000, 700),
+    ];
+    for (i, &(m, n, k)) in shapes.iter().enumerate() {
+        for (ta, tb, acc) in [(false, false, false), (true, false, true), (false, true, false)] {
+            let a = random(&[m * k], i as u64);
+            let b = random(&[k * n], i as u64 ^ 1);
+            let c0 = random(&[m * n], i as u64 ^ 2);
+            let mut seq = c0.clone();
+            gemm(m, n, k, a.data(), ta, b.data(), tb, seq.data_mut(), acc, Parallelism::Seq);
+            for threads in 1..=3 {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let mut par = c0.clone();
+                pool.install(|| {
+                    gemm(m, n, k, a.data(), ta, b.data(), tb, par.data_mut(), acc, Parallelism::Rayon)
+                });
+                let same = seq.data().iter().zip(par.data()).all(|(x, y)| x.to_bits() == y.to_bits());
+                assert!(same, "{m}x{n}x{k} ta {ta} tb {tb} acc {acc} on {threads} threads");
+            }
+        }
+    }
+}
+
 #[test]
 fn reductions_along_axes() {
     let t = Tensor::from_vec(&[2, 3], vec![1.0, 5.0, 3.0, -4.0, 2.0, 6.0]).unwrap();

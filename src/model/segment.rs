@@ -1,5 +1,7 @@
 //! Inference: a click on a depth map → the clicked object's mask, with no tape and no
-//! allocation after the first call at a given input size ([`Segmenter`]).
+//! allocation after the first call at a given input size ([`Segmenter`]; with
+//! [`Segmenter::segment_into`], `tests/model_alloc.rs` counts zero allocations a click on
+//! a pool worker, and at most one per 63 clicks from another thread).
 //!
 //! The depth map (any size, metres or any other unit: the normalisation is scale-free;
 //! invalid = non-finite or ≤ 0) is resized to the model's working resolution, encoded
@@ -22,6 +24,18 @@ use crate::nn::ops::sigmoid_f32;
 use crate::tensor::Tensor;
 use crate::{Error, Raster, Result};
 
+/// Runs `f` on a worker of the rayon pool (in place if this thread is one). The parallel
+/// loops inside `f` then queue their tasks on that worker's own deque, which stops
+/// allocating once grown, rather than on the pool's shared queue, which takes a new block
+/// of memory every 63 tasks queued from outside: a click queues about 60.
+fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    if rayon::current_thread_index().is_some() {
+        f()
+    } else {
+        rayon::join(f, || ()).0
+    }
+}
+
 /// The default mask threshold on the probability map (the paper's 0.8).
 pub const DEFAULT_THRESHOLD: f32 = 0.8;
 
@@ -30,7 +44,8 @@ pub const DEFAULT_THRESHOLD: f32 = 0.8;
 /// symmetries of the square (`samples::Augment`).
 const VIEWS: [(bool, bool); 4] = [(false, false), (true, false), (false, true), (true, true)];
 
-/// A model with every buffer inference needs.
+/// A model with every buffer inference needs. [`Segmenter::run`] runs on a worker of the
+/// rayon pool (the calling thread if it is one).
 #[derive(Debug)]
 pub struct Segmenter {
     model: FcnDol,
@@ -121,6 +136,11 @@ impl Segmenter {
     /// [`Segmenter::mask_probability`] and [`Segmenter::contour_probability`] hold the maps
     /// at the input's size. Errors if the click is outside the map or on invalid depth.
     pub fn run(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<()> {
+        on_pool(|| self.run_here(depth, click))
+    }
+
+    /// [`Segmenter::run`] on the calling thread.
+    fn run_here(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<()> {
         let (w, h) = (depth.width, depth.height);
         if click.0 >= w || click.1 >= h {
             return Err(Error::invalid(

@@ -35,15 +35,19 @@ where
     }
     let per_chunk = batch.div_ceil(threads);
     let chunks = batch.div_ceil(per_chunk);
+    let mut outs = ws.take_slices();
+    let has_out = out.is_some();
+    match out {
+        Some(o) => outs.extend(o.chunks_mut(per_chunk * out_per)),
+        None => outs.resize_with(chunks, Default::default),
+    }
     let bufs = ws.buffers(chunks, scratch_len);
-    let mut outs: Vec<Option<&mut [f32]>> = match out {
-        Some(o) => o.chunks_mut(per_chunk * out_per).map(Some).collect(),
-        None => (0..chunks).map(|_| None).collect(),
-    };
     outs.par_iter_mut().zip(bufs.par_iter_mut()).enumerate().for_each(|(c, (o, buf))| {
         let samples = c * per_chunk..((c + 1) * per_chunk).min(batch);
-        f(samples, o.take(), &mut buf[..scratch_len], Parallelism::Seq);
+        let o = has_out.then(|| std::mem::take(o));
+        f(samples, o, &mut buf[..scratch_len], Parallelism::Seq);
     });
+    ws.put_slices(outs);
     chunks
 }
 

@@ -70,13 +70,14 @@ pub(crate) fn conv3x3(
     }
     let plane = h * w;
     let rb = RowBlocks::new(p.batch, h, rows_per_block(p.batch, h));
-    let mut by_block = rb.split_planes(out, p.cout, plane, rb.rows_per_block * w);
+    let mut by_block = ws.take_slices();
+    rb.split_planes(out, p.cout, plane, rb.rows_per_block * w, &mut by_block);
     let wp = padded_width(w);
     let bufs = ws.buffers(rb.runs, p.cin * (rb.rows_per_block + 2) * wp);
     let use_simd = simd::available();
-    by_block.par_chunks_mut(rb.per_run).zip(bufs.par_iter_mut()).enumerate().for_each(
+    by_block.par_chunks_mut(rb.per_run * p.cout).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(run, (outs, buf))| {
-            for (j, planes) in outs.iter_mut().enumerate() {
+            for (j, planes) in outs.chunks_exact_mut(p.cout).enumerate() {
                 let (n, y0, rows) = rb.locate(run, j, h);
                 let band = &mut buf[..p.cin * (rows + 2) * wp];
                 fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
@@ -93,6 +94,7 @@ pub(crate) fn conv3x3(
             }
         },
     );
+    ws.put_slices(by_block);
 }
 
 /// The input gradient of [`conv3x3`]: `gout` `[N, Cout, H, W]` into `gin` `[N, Cin, H, W]`.

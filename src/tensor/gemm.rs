@@ -63,11 +63,42 @@ pub fn gemm(
     };
     let dst = MatMut::from_row_major_slice_mut(c, m, n);
     let accum = if accumulate { Accum::Add } else { Accum::Replace };
-    let par = match par {
-        Parallelism::Seq => Par::Seq,
-        Parallelism::Rayon => Par::rayon(0),
+    let parts = match par {
+        Parallelism::Seq => 1,
+        Parallelism::Rayon => column_parts(m, n, k),
     };
-    faer_matmul(dst, accum, lhs, rhs, 1.0f32, par);
+    by_columns(dst, accum, lhs, rhs, parts);
+}
+
+/// Fewest multiply-adds for a product to be split over the pool.
+const PARALLEL_MIN_WORK: usize = 1 << 18;
+/// Fewest columns of `c` in one part.
+const PART_MIN_COLUMNS: usize = 64;
+
+/// Into how many column blocks a product over the pool is cut: one per thread, unless
+/// the product is too small for that to pay.
+fn column_parts(m: usize, n: usize, k: usize) -> usize {
+    if m * n * k < PARALLEL_MIN_WORK {
+        return 1;
+    }
+    rayon::current_num_threads().min(n / PART_MIN_COLUMNS).max(1)
+}
+
+/// `dst (+)= lhs · rhs` in `parts` blocks of columns, each a sequential faer product,
+/// in parallel. Every entry of `c` is the same dot product of a row of `lhs` and a column
+/// of `rhs` whichever block holds it, so the result has the bits of the sequential
+/// product on any number of threads; and unlike faer's own parallel product (which
+/// allocates its task state every call) this allocates nothing.
+fn by_columns(dst: MatMut<'_, f32>, accum: Accum, lhs: MatRef<'_, f32>, rhs: MatRef<'_, f32>, parts: usize) {
+    if parts <= 1 {
+        faer_matmul(dst, accum, lhs, rhs, 1.0f32, Par::Seq);
+        return;
+    }
+    let half = parts / 2;
+    let at = dst.ncols() * half / parts;
+    let (d0, d1) = dst.split_at_col_mut(at);
+    let (r0, r1) = rhs.split_at_col(at);
+    rayon::join(|| by_columns(d0, accum, lhs, r0, half), || by_columns(d1, accum, lhs, r1, parts - half));
 }
 
 /// The matrix product of `a` (`[m, k]`) and `b` (`[k, n]`): `[m, n]`, over the whole pool.

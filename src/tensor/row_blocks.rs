@@ -44,26 +44,27 @@ impl RowBlocks {
         (n, y0, self.rows_per_block.min(rows - y0))
     }
 
-    /// `out` (`[batch, channels, plane]`, at least that long) cut, per block, into the
-    /// block's part of each of the `channels` planes: planes are cut into consecutive
-    /// pieces of `piece` values (a block's rows; the last piece may be shorter).
+    /// `out` (`[batch, channels, plane]`, at least that long) cut into `list` (emptied
+    /// first), block by block: each block's part of each of the `channels` planes, so
+    /// block `b`'s parts are `list[b · channels..(b + 1) · channels]`. Planes are cut into
+    /// consecutive pieces of `piece` values (a block's rows; an image's last is shorter).
     pub(crate) fn split_planes<'a>(
         &self,
         out: &'a mut [f32],
         channels: usize,
         plane: usize,
         piece: usize,
-    ) -> Vec<Vec<&'a mut [f32]>> {
-        let mut by_block: Vec<Vec<&mut [f32]>> =
-            (0..self.blocks).map(|_| Vec::with_capacity(channels)).collect();
+        list: &mut Vec<&'a mut [f32]>,
+    ) {
+        list.clear();
+        list.resize_with(self.blocks * channels, Default::default);
         let images = self.blocks / self.per_image.max(1);
         for (nk, pl) in out[..images * channels * plane].chunks_mut(plane).enumerate() {
-            let n = nk / channels;
+            let (n, k) = (nk / channels, nk % channels);
             for (g, rows) in pl.chunks_mut(piece.max(1)).enumerate() {
-                by_block[n * self.per_image + g].push(rows);
+                list[(n * self.per_image + g) * channels + k] = rows;
             }
         }
-        by_block
     }
 }
 
@@ -107,9 +108,11 @@ mod tests {
         let plane = rows * w;
         let mut out: Vec<f32> = (0..batch * channels * plane).map(|i| i as f32).collect();
         let rb = RowBlocks::with_threads(batch, rows, rpb, 2);
-        let by_block = rb.split_planes(&mut out, channels, plane, rpb * w);
-        assert_eq!(by_block.len(), rb.blocks);
-        for (b, planes) in by_block.iter().enumerate() {
+        let mut stale = [7.0f32; 2];
+        let mut list: Vec<&mut [f32]> = vec![&mut stale[..]];
+        rb.split_planes(&mut out, channels, plane, rpb * w, &mut list);
+        assert_eq!(list.len(), rb.blocks * channels);
+        for (b, planes) in list.chunks(channels).enumerate() {
             let (n, g) = (b / rb.per_image, b % rb.per_image);
             assert_eq!(planes.len(), channels);
             for (k, piece) in planes.iter().enumerate() {

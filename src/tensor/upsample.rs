@@ -72,12 +72,12 @@ pub fn upsample_bilinear2x_into(input: &Tensor, out: &mut Tensor) -> Result<()> 
     if out.is_empty() {
         return Ok(());
     }
-    let xt: Vec<_> = (0..2 * w).map(|x| taps(x, w)).collect();
     out.data_mut().par_chunks_mut(4 * h * w).zip(input.data().par_chunks(h * w)).for_each(|(o, plane)| {
         for (y, orow) in o.chunks_exact_mut(2 * w).enumerate() {
             let (y0, y1, ly) = taps(y, h);
             let (r0, r1) = (&plane[y0 * w..(y0 + 1) * w], &plane[y1 * w..(y1 + 1) * w]);
-            for (v, &(x0, x1, lx)) in orow.iter_mut().zip(&xt) {
+            for (x, v) in orow.iter_mut().enumerate() {
+                let (x0, x1, lx) = taps(x, w);
                 let top = r0[x0] * (1.0 - lx) + r0[x1] * lx;
                 let bottom = r1[x0] * (1.0 - lx) + r1[x1] * lx;
                 *v = top * (1.0 - ly) + bottom * ly;

@@ -231,18 +231,19 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
     let rb = RowBlocks::new(p.batch, ty, rows_per_block(p.batch, ty, tx));
     let rows_per_block = rb.rows_per_block;
     let plane = ho * wo;
-    let mut by_block = rb.split_planes(out, p.cout, plane, rows_per_block * M * wo);
+    let mut by_block = ws.take_slices();
+    rb.split_planes(out, p.cout, plane, rows_per_block * M * wo, &mut by_block);
     let max_tiles = rows_per_block * tx;
     let v_len = A * A * max_tiles * cp;
     let x_len = band_len::<M, A>(rows_per_block, w, cp);
     let scratch = v_len + A * A * max_tiles * kp + x_len;
     let bufs = ws.buffers(rb.runs, scratch + ALIGN_PAD);
     let u_ref = &u[..];
-    by_block.par_chunks_mut(rb.per_run).zip(bufs.par_iter_mut()).enumerate().for_each(
+    by_block.par_chunks_mut(rb.per_run * p.cout).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(run, (block_outs, buf))| {
             let (xbuf, rest) = aligned_mut(buf, scratch).split_at_mut(x_len);
             let (vbuf, mbuf) = rest.split_at_mut(v_len);
-            for (j, planes) in block_outs.iter_mut().enumerate() {
+            for (j, planes) in block_outs.chunks_exact_mut(p.cout).enumerate() {
                 let (n, ty0, tile_rows) = rb.locate(run, j, ty);
                 let ty1 = ty0 + tile_rows;
                 let tiles = tile_rows * tx;
@@ -276,6 +277,7 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
             }
         },
     );
+    ws.put_slices(by_block);
     ws.put(0, u_buf);
 }
 

@@ -7,6 +7,8 @@
 pub struct Workspace {
     buffers: Vec<Vec<f32>>,
     slots: Vec<Vec<f32>>,
+    /// The allocation behind [`Workspace::take_slices`], always empty between calls.
+    slices: Vec<&'static mut [f32]>,
 }
 
 impl Workspace {
@@ -46,10 +48,30 @@ impl Workspace {
         self.slots[slot] = buffer;
     }
 
+    /// An empty list of mutable slices on the allocation the workspace keeps for it (the
+    /// per-block output planes of a blocked kernel); give it back with
+    /// [`Workspace::put_slices`], so that after warm-up building the list allocates nothing.
+    pub(crate) fn take_slices<'a>(&mut self) -> Vec<&'a mut [f32]> {
+        relabel(std::mem::take(&mut self.slices))
+    }
+
+    /// Returns a list taken with [`Workspace::take_slices`] (emptied; its allocation kept).
+    pub(crate) fn put_slices(&mut self, list: Vec<&mut [f32]>) {
+        self.slices = relabel(list);
+    }
+
     /// Total elements held (for tests and diagnostics).
     pub fn capacity(&self) -> usize {
         self.buffers.iter().chain(&self.slots).map(Vec::len).sum()
     }
+}
+
+/// `list` emptied, as a list of slices of another lifetime on the same allocation: the
+/// standard library collects a `Vec`'s own iterator, mapped to a type of the same size
+/// and alignment, in place (a test checks that the allocation is kept).
+#[allow(clippy::unnecessary_filter_map)] // reason: the map changes the lifetime, which `filter` cannot
+fn relabel<'b>(list: Vec<&mut [f32]>) -> Vec<&'b mut [f32]> {
+    list.into_iter().filter_map(|_| None).collect()
 }
 
 /// Extra elements to request for a buffer that [`aligned_mut`] will trim.
@@ -81,4 +103,22 @@ pub(crate) fn with_thread_workspace<R>(f: impl FnOnce(&mut Workspace) -> R) -> R
         Ok(mut ws) => f(&mut ws),
         Err(_) => f(&mut Workspace::new()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_slice_list_keeps_its_allocation() {
+        let mut ws = Workspace::new();
+        let mut data = vec![0.0f32; 64];
+        let mut list = ws.take_slices();
+        list.extend(data.chunks_mut(4));
+        let (ptr, cap) = (list.as_ptr() as usize, list.capacity());
+        ws.put_slices(list);
+        let again: Vec<&mut [f32]> = ws.take_slices();
+        assert!(again.is_empty());
+        assert_eq!((again.as_ptr() as usize, again.capacity()), (ptr, cap));
+    }
 }
