@@ -85,10 +85,11 @@ fn column_parts(m: usize, n: usize, k: usize) -> usize {
 }
 
 /// `dst (+)= lhs · rhs` in `parts` blocks of columns, each a sequential faer product,
-/// in parallel. Every entry of `c` is the same dot product of a row of `lhs` and a column
-/// of `rhs` whichever block holds it, so the result has the bits of the sequential
-/// product on any number of threads; and unlike faer's own parallel product (which
-/// allocates its task state every call) this allocates nothing.
+/// in parallel. faer's sequential kernel sums each entry of `c` over `k` in the same
+/// order whichever block of columns holds it, so the result has the bits of the
+/// sequential product on any number of threads (`tests/tensor_ops.rs` checks it on the
+/// network's shapes); and unlike faer's own parallel product (which allocates its task
+/// state every call) this allocates nothing.
 fn by_columns(dst: MatMut<'_, f32>, accum: Accum, lhs: MatRef<'_, f32>, rhs: MatRef<'_, f32>, parts: usize) {
     if parts <= 1 {
         faer_matmul(dst, accum, lhs, rhs, 1.0f32, Par::Seq);
