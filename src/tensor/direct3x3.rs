@@ -78,7 +78,7 @@ pub(crate) fn conv3x3(
     by_block.par_chunks_mut(rb.per_run * p.cout).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(run, (outs, buf))| {
             for (j, planes) in outs.chunks_exact_mut(p.cout).enumerate() {
-                let (n, y0, rows) = rb.locate(run, j, h);
+                let (n, y0, rows) = rb.locate(run, j);
                 let band = &mut buf[..p.cin * (rows + 2) * wp];
                 fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
                 let block = Block { band, rows, wp, w, cin: p.cin, weight, epilogue };
@@ -138,7 +138,7 @@ pub(crate) fn weight_grad(x: &[f32], gout: &[f32], p: Problem, dw: &mut [f32], w
     parts.par_chunks_mut(rb.per_run * n_w).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(run, (parts, buf))| {
             for (j, part) in parts.chunks_exact_mut(n_w).enumerate() {
-                let (n, y0, rows) = rb.locate(run, j, h);
+                let (n, y0, rows) = rb.locate(run, j);
                 let band = &mut buf[..p.cin * (rows + 2) * wp];
                 fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
                 let grads = &gout[(n * p.cout * h + y0) * w..];

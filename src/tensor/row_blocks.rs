@@ -7,6 +7,8 @@
 /// `per_run` blocks (the last run may be shorter).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct RowBlocks {
+    /// Rows of each image.
+    pub rows: usize,
     /// Rows in each block but an image's last.
     pub rows_per_block: usize,
     /// Blocks per image.
@@ -32,16 +34,16 @@ impl RowBlocks {
         let per_image = rows.div_ceil(rows_per_block);
         let blocks = batch * per_image;
         let per_run = blocks.div_ceil(threads.clamp(1, blocks.max(1))).max(1);
-        RowBlocks { rows_per_block, per_image, blocks, per_run, runs: blocks.div_ceil(per_run) }
+        RowBlocks { rows, rows_per_block, per_image, blocks, per_run, runs: blocks.div_ceil(per_run) }
     }
 
-    /// The block at position `j` of run `run` (block `run · per_run + j`), in images of
-    /// `rows` rows: `(image, first row, rows)`.
-    pub(crate) fn locate(&self, run: usize, j: usize, rows: usize) -> (usize, usize, usize) {
+    /// The block at position `j` of run `run` (block `run · per_run + j`):
+    /// `(image, first row, rows)`.
+    pub(crate) fn locate(&self, run: usize, j: usize) -> (usize, usize, usize) {
         let b = run * self.per_run + j;
         let (n, g) = (b / self.per_image, b % self.per_image);
         let y0 = g * self.rows_per_block;
-        (n, y0, self.rows_per_block.min(rows - y0))
+        (n, y0, self.rows_per_block.min(self.rows - y0))
     }
 
     /// `out` (`[batch, channels, plane]`, at least that long) cut into `list` (emptied
@@ -81,7 +83,7 @@ mod tests {
                 let mut seen = Vec::new();
                 for run in 0..rb.runs {
                     for j in 0..rb.per_run.min(rb.blocks - run * rb.per_run) {
-                        let (n, y0, r) = rb.locate(run, j, rows);
+                        let (n, y0, r) = rb.locate(run, j);
                         assert!(n < batch && y0 + r <= rows && r >= 1);
                         seen.push((n, y0, r));
                     }

@@ -244,7 +244,7 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
             let (xbuf, rest) = aligned_mut(buf, scratch).split_at_mut(x_len);
             let (vbuf, mbuf) = rest.split_at_mut(v_len);
             for (j, planes) in block_outs.chunks_exact_mut(p.cout).enumerate() {
-                let (n, ty0, tile_rows) = rb.locate(run, j, ty);
+                let (n, ty0, tile_rows) = rb.locate(run, j);
                 let ty1 = ty0 + tile_rows;
                 let tiles = tile_rows * tx;
                 let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
