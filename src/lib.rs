@@ -22,6 +22,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod click;
 pub mod colour;
 pub mod data;
 pub mod error;
@@ -36,5 +37,6 @@ pub mod sim;
 pub mod stereo;
 pub mod tensor;
 
+pub use click::Click;
 pub use error::{Error, Result};
 pub use raster::Raster;
