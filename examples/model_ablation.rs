@@ -35,7 +35,7 @@ fn main() -> pileseg::Result<()> {
         let mut trainer = Trainer::new(FcnDol::new(&config, 1)?, options)?;
         trainer.run(&train, &[], &mut |_| {})?;
         let mut seg = Segmenter::new(trainer.model.clone());
-        seg.threshold = 0.5;
+        seg.set_threshold(0.5).unwrap();
         let mut evaluation = Evaluation::default();
         for scene in &test {
             evaluation.add_scene(&mut seg, scene, SeedProtocol::Centroid)?;

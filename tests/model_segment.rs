@@ -22,12 +22,12 @@ fn inference_is_deterministic_and_returns_masks_at_the_input_size() {
     let (depth, _, _) = box_pile(100, 70, 5, 11);
     let click = (50, 35);
     let mut seg = Segmenter::new(model.clone());
-    seg.threshold = 0.5;
+    seg.set_threshold(0.5).unwrap();
     let a = seg.segment(&depth, click).unwrap();
     let pa = seg.mask_probability().clone();
     let b = seg.segment(&depth, click).unwrap();
     let mut other = Segmenter::new(model);
-    other.threshold = 0.5;
+    other.set_threshold(0.5).unwrap();
     let c = other.segment(&depth, click).unwrap();
     assert_eq!((a.width, a.height), (100, 70));
     assert_eq!(a, b);
@@ -128,7 +128,7 @@ fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
     sorted.sort_by(f32::total_cmp);
     let mut seg = Segmenter::new(model);
     seg.set_phases(Phases::One);
-    seg.threshold = sorted[sorted.len() / 2];
+    seg.set_threshold(sorted[sorted.len() / 2]).unwrap();
     let mask = seg.segment(&depth, click).unwrap();
     let ones = mask.data.iter().filter(|&&m| m == 1).count();
     assert!(ones > 0 && ones < mask.data.len(), "a median cut gives a mixed mask");
@@ -142,7 +142,7 @@ fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
     let other = sorted[sorted.len() / 4];
     let mut recut = Raster::filled(0, 0, 0u8);
     seg.cut(other, &mut recut);
-    seg.threshold = other;
+    seg.set_threshold(other).unwrap();
     assert_eq!(recut, seg.segment(&depth, click).unwrap());
     assert_ne!(recut, mask);
 }

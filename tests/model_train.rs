@@ -30,7 +30,7 @@ fn tiny_model_beats_a_constant_predictor() {
     let losses = epoch_losses(&mut trainer, &train);
     assert!(losses.last().unwrap() < &(losses[0] * 0.8), "loss did not drop: {losses:?}");
     let mut seg = Segmenter::new(trainer.model.clone());
-    seg.threshold = 0.5;
+    seg.set_threshold(0.5).unwrap();
     let (mut model_iou, mut constant_iou, mut n) = (0.0, 0.0, 0);
     for scene in &test {
         for (id, click) in scene.interior_clicks() {

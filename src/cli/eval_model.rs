@@ -46,7 +46,7 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
         return Err(Error::invalid("--threshold", format!("{} is not in [0, 1]", args.threshold)));
     }
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
-    seg.threshold = args.threshold;
+    seg.set_threshold(args.threshold)?;
     seg.set_views(args.views)?;
     seg.set_phases(args.phases);
     let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };

@@ -71,7 +71,7 @@ pub fn run(_global: &Global, args: SegmentArgs) -> Result<()> {
     }
     let depth = depth_from_codes(&pileseg::io::read_gray16(&args.depth)?);
     let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
-    seg.threshold = args.threshold;
+    seg.set_threshold(args.threshold)?;
     seg.set_views(args.views)?;
     seg.set_phases(args.phases);
     let mask = seg.segment(&depth, args.click).map_err(|e| match e {

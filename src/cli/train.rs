@@ -88,6 +88,16 @@ pub struct TrainArgs {
     /// Click encoding of a new model: disk (the shipped model's) or translated (the paper's).
     #[arg(long, default_value = "disk")]
     click: String,
+    /// With --init: turn the loaded disk-encoded model into a corrective-click model
+    /// (positive and negative clicks, previous mask, accepted objects), trained with
+    /// simulated corrections.
+    #[arg(long)]
+    corrections: bool,
+    /// Millimetres per working pixel at the clicked object's depth for a metric model
+    /// (needs --corrections with --init, or --click clicks): the segmenter then scales
+    /// each input by its camera; 0 = whole images.
+    #[arg(long, default_value_t = 0.0)]
+    pixel_mm: f32,
     /// Use at most this many scenes.
     #[arg(long)]
     max_scenes: Option<usize>,
@@ -103,7 +113,10 @@ fn model_config(args: &TrainArgs) -> Result<FcnDolConfig> {
     let click = match args.click.as_str() {
         "translated" => ClickEncoding::Translated,
         "disk" => ClickEncoding::Disk,
-        other => return Err(Error::invalid("--click", format!("`{other}` is not translated or disk"))),
+        "clicks" => ClickEncoding::Clicks,
+        other => {
+            return Err(Error::invalid("--click", format!("`{other}` is not translated, disk or clicks")))
+        }
     };
     let [width, height] = args.size[..] else {
         return Err(Error::invalid("--size", format!("{:?} is not WxH", args.size)));
@@ -115,6 +128,7 @@ fn model_config(args: &TrainArgs) -> Result<FcnDolConfig> {
         click,
         width,
         height,
+        pixel_mm: args.pixel_mm,
         ..FcnDolConfig::default()
     };
     config.validate()?;
@@ -161,11 +175,17 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
     let mut trainer = if args.resume {
         Trainer::resume(&checkpoint, Some(args.epochs))?
     } else {
-        let model = match &args.init {
+        let mut model = match &args.init {
             Some(path) if args.fine > 0 => FcnDol::with_fine(&FcnDol::load(path)?, args.fine, args.seed)?,
             Some(path) => FcnDol::load(path)?,
             None => FcnDol::new(&model_config(&args)?, args.seed)?,
         };
+        if args.corrections {
+            if args.init.is_none() {
+                return Err(Error::invalid("--corrections", "needs --init (a new model takes --click clicks)"));
+            }
+            model = FcnDol::with_clicks(&model, args.pixel_mm)?;
+        }
         let options = TrainOptions {
             phase: args.phase,
             epochs: args.epochs,

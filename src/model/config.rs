@@ -17,6 +17,11 @@ pub enum ClickEncoding {
     /// [`DISK_RADIUS_FRACTION`] of the image diagonal); the mask is predicted in the
     /// image frame.
     Disk,
+    /// Corrective clicks: the [`ClickEncoding::Disk`] map of the first positive click,
+    /// then binary disks of radius [`CLICK_DISK_RADIUS_PX`] working pixels around the other
+    /// positive clicks and around the negative clicks, the previous mask (0/1) and the
+    /// exclusion mask (1 on the pixels of objects already accepted). Seven channels.
+    Clicks,
 }
 
 impl ClickEncoding {
@@ -25,6 +30,7 @@ impl ClickEncoding {
         match self {
             ClickEncoding::Translated => 5,
             ClickEncoding::Disk => 3,
+            ClickEncoding::Clicks => 7,
         }
     }
 }
@@ -32,12 +38,20 @@ impl ClickEncoding {
 /// Radius of the [`ClickEncoding::Disk`] distance map, as a fraction of the diagonal.
 pub const DISK_RADIUS_FRACTION: f32 = 0.1;
 
+/// Radius, in working pixels, of the disks of the corrective clicks of
+/// [`ClickEncoding::Clicks`] (RITM's disks of radius 5 at the network's input scale).
+pub const CLICK_DISK_RADIUS_PX: f32 = 5.0;
+
 fn is_zero(v: &usize) -> bool {
     *v == 0
 }
 
+fn is_zero_f32(v: &f32) -> bool {
+    *v == 0.0
+}
+
 /// The architecture of [`super::FcnDol`] and the resolution it works at.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FcnDolConfig {
     /// Channels per level, top to bottom; each level below the first halves the size.
     /// Fewer filters at the bottleneck than a U-Net doubling scheme (the paper's future work).
@@ -58,6 +72,13 @@ pub struct FcnDolConfig {
     pub width: usize,
     /// Working height in pixels.
     pub height: usize,
+    /// The metric size of one working pixel at the clicked object's depth, millimetres;
+    /// 0 (absent in older files) for a model that sees the whole image resized to the
+    /// working size. With a size and the camera's intrinsics, the segmenter resamples the
+    /// depth so that every object has the pixel size the model learnt, whatever the
+    /// camera's height, field of view or resolution ([`super::window`]).
+    #[serde(default, skip_serializing_if = "is_zero_f32")]
+    pub pixel_mm: f32,
 }
 
 impl Default for FcnDolConfig {
@@ -79,6 +100,7 @@ impl Default for FcnDolConfig {
             fine: 0,
             width: 160,
             height: 128,
+            pixel_mm: 0.0,
         }
     }
 }
@@ -121,6 +143,9 @@ impl FcnDolConfig {
                 "{} groups must divide every width {:?} and the fine level's {}",
                 self.groups, self.widths, self.fine
             ));
+        }
+        if !(self.pixel_mm == 0.0 || (self.pixel_mm.is_finite() && (0.05..=100.0).contains(&self.pixel_mm))) {
+            return bad(format!("pixel_mm {} must be 0 or in [0.05, 100] mm", self.pixel_mm));
         }
         if self.width == 0 || self.height == 0 || self.width % f != 0 || self.height % f != 0 {
             return bad(format!(

@@ -19,8 +19,8 @@
 //! paper's VGG-16 (receptive field over 400 px) did. Without the prior the mask head
 //! learned nothing on real scenes in 25 minutes of training (docs/training.md).
 
-use super::config::{ClickEncoding, DISK_RADIUS_FRACTION};
-use crate::Raster;
+use super::config::{ClickEncoding, CLICK_DISK_RADIUS_PX, DISK_RADIUS_FRACTION};
+use crate::{Click, Raster};
 
 /// Whether a depth value is a measurement (finite and positive).
 #[inline]
@@ -113,6 +113,77 @@ pub fn encode_input(
             distance_map((width, height), (width / 2, height / 2), &mut plane4[..hw]);
         }
         ClickEncoding::Disk => distance_map((width, height), click, &mut rest[..hw]),
+        ClickEncoding::Clicks => {
+            let (anchor, rest) = rest.split_at_mut(hw);
+            distance_map((width, height), click, anchor);
+            encode_corrections(std::iter::empty(), None, None, (width, height), rest);
+        }
+    }
+}
+
+/// Writes the network input of [`ClickEncoding::Clicks`] (see its documentation) of a
+/// working-resolution `depth` with `clicks` (working pixels, in order; the first positive
+/// one anchors the object, and without one the anchor channel is zero), the previous mask
+/// `prev` and the exclusion mask `exclude` (nonzero = set; absent = all zero) into `out`
+/// (length `7·H·W`).
+pub fn encode_clicks(
+    depth: &[f32],
+    size: (usize, usize),
+    clicks: &[Click],
+    prev: Option<&[u8]>,
+    exclude: Option<&[u8]>,
+    scratch: &mut Vec<f32>,
+    out: &mut [f32],
+) {
+    let hw = size.0 * size.1;
+    let first = clicks.iter().position(|c| c.positive);
+    let anchor = first.map_or((0, 0), |i| clicks[i].pixel());
+    encode_input(depth, size, anchor, ClickEncoding::Disk, scratch, &mut out[..3 * hw]);
+    if first.is_none() {
+        out[2 * hw..3 * hw].fill(0.0);
+    }
+    let others = clicks.iter().enumerate().filter(|&(i, _)| Some(i) != first).map(|(_, c)| *c);
+    encode_corrections(others, prev, exclude, size, &mut out[3 * hw..7 * hw]);
+}
+
+/// Channels 3..7 of [`ClickEncoding::Clicks`] into `out` (4 planes): the disks of the
+/// positive and of the negative `clicks`, the previous mask and the exclusion mask.
+fn encode_corrections(
+    clicks: impl IntoIterator<Item = Click>,
+    prev: Option<&[u8]>,
+    exclude: Option<&[u8]>,
+    (width, height): (usize, usize),
+    out: &mut [f32],
+) {
+    let hw = width * height;
+    let (pos, rest) = out.split_at_mut(hw);
+    let (neg, rest) = rest.split_at_mut(hw);
+    let (prev_out, excl_out) = rest.split_at_mut(hw);
+    pos.fill(0.0);
+    neg.fill(0.0);
+    for c in clicks {
+        disk((width, height), c.pixel(), if c.positive { &mut *pos } else { &mut *neg });
+    }
+    let copy = |m: Option<&[u8]>, o: &mut [f32]| match m {
+        Some(m) => o.iter_mut().zip(&m[..hw]).for_each(|(o, &v)| *o = f32::from(u8::from(v != 0))),
+        None => o.fill(0.0),
+    };
+    copy(prev, prev_out);
+    copy(exclude, &mut excl_out[..hw]);
+}
+
+/// Sets to 1 the pixels of `out` within [`CLICK_DISK_RADIUS_PX`] of `centre`.
+fn disk((width, height): (usize, usize), centre: (usize, usize), out: &mut [f32]) {
+    let r = CLICK_DISK_RADIUS_PX;
+    let reach = r as usize;
+    let (cx, cy) = centre;
+    for y in cy.saturating_sub(reach)..(cy + reach + 1).min(height) {
+        for x in cx.saturating_sub(reach)..(cx + reach + 1).min(width) {
+            let d2 = (x as f32 - cx as f32).powi(2) + (y as f32 - cy as f32).powi(2);
+            if d2 <= r * r {
+                out[y * width + x] = 1.0;
+            }
+        }
     }
 }
 

@@ -85,6 +85,7 @@ impl Evaluation {
                     .collect()
             }
         };
+        seg.set_camera(scene.intrinsics)?;
         let mut proposals = Vec::with_capacity(clicks.len());
         let mut mask = crate::Raster::filled(0, 0, 0u8);
         for (k, &click) in clicks.iter().enumerate() {

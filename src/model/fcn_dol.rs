@@ -2,7 +2,7 @@
 //! safetensors (the configuration as JSON under the metadata key `config`).
 
 use super::net::{Network, NetworkBuffers};
-use super::FcnDolConfig;
+use super::{ClickEncoding, FcnDolConfig};
 use crate::nn::{save_weights, ParamStore, Tape, Var, CONFIG_KEY};
 use crate::tensor::Tensor;
 use crate::{Error, Result};
@@ -44,6 +44,49 @@ impl FcnDol {
                 Error::invalid("fine level", format!("the new model lacks the base's tensor `{name}`"))
             })?;
             *model.store.get_mut(id) = tensor.clone();
+        }
+        Ok(model)
+    }
+
+    /// `base` (a [`ClickEncoding::Disk`] model) turned into a [`ClickEncoding::Clicks`]
+    /// model working at `pixel_mm` millimetres per working pixel (0: whole images): the
+    /// layers that read the input get zero weights on the new channels, so the new model
+    /// gives exactly `base`'s logits until it is trained on corrections.
+    pub fn with_clicks(base: &FcnDol, pixel_mm: f32) -> Result<Self> {
+        let c = base.config();
+        if c.click != ClickEncoding::Disk {
+            return Err(Error::invalid(
+                "click encoding",
+                format!("corrective clicks extend a disk-encoded model, not {:?}", c.click),
+            ));
+        }
+        let config = FcnDolConfig { click: ClickEncoding::Clicks, pixel_mm, ..c.clone() };
+        config.validate()?;
+        let mut model = FcnDol::new(&config, 0)?;
+        let (old_in, new_in) = (c.in_channels(), config.in_channels());
+        for (_, name, tensor) in base.store.iter() {
+            let id = model.store.id(name).ok_or_else(|| {
+                Error::invalid("click encoding", format!("the new model lacks the base's tensor `{name}`"))
+            })?;
+            let dst = model.store.get_mut(id);
+            if dst.shape() == tensor.shape() {
+                *dst = tensor.clone();
+                continue;
+            }
+            // An input layer: [out, in, kh, kw] with more inputs.
+            let (s_old, s_new) = (tensor.shape().to_vec(), dst.shape().to_vec());
+            if s_old.len() != 4 || s_new[0] != s_old[0] || s_old[1] != old_in || s_new[1] != new_in {
+                return Err(Error::shape("with_clicks", format!("`{name}`: {s_old:?} into {s_new:?}")));
+            }
+            let k = s_old[2] * s_old[3];
+            let data = dst.data_mut();
+            data.fill(0.0);
+            for o in 0..s_old[0] {
+                for i in 0..old_in {
+                    let from = &tensor.data()[(o * old_in + i) * k..(o * old_in + i + 1) * k];
+                    data[(o * new_in + i) * k..(o * new_in + i + 1) * k].copy_from_slice(from);
+                }
+            }
         }
         Ok(model)
     }

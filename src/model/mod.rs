@@ -5,6 +5,7 @@
 
 mod checkpoint;
 mod config;
+pub mod corrections;
 pub mod encode;
 pub mod evaluate;
 mod fcn_dol;
@@ -12,17 +13,18 @@ mod net;
 pub mod phases;
 pub mod samples;
 mod segment;
+pub mod window;
 pub mod synthetic;
 pub mod train;
 pub mod validate;
 
 pub use checkpoint::{load_checkpoint, save_checkpoint, AdamState};
-pub use config::{ClickEncoding, FcnDolConfig, DISK_RADIUS_FRACTION};
+pub use config::{ClickEncoding, FcnDolConfig, CLICK_DISK_RADIUS_PX, DISK_RADIUS_FRACTION};
 pub use evaluate::{Evaluation, ModelReport, SeedProtocol};
 pub use fcn_dol::FcnDol;
 pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
 pub use phases::Phases;
 pub use samples::{Augment, TrainScene};
-pub use segment::{depth_from_codes, segment, Segmenter, DEFAULT_THRESHOLD};
+pub use segment::{depth_from_codes, segment, Query, Segmentation, Segmenter, SegmenterBuilder, DEFAULT_THRESHOLD};
 pub use train::{EpochReport, LrScheduleKind, Phase, TrainEvent, TrainOptions, TrainState, Trainer};
 pub use validate::{iou, Validation};

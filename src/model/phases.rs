@@ -46,6 +46,19 @@ impl Phases {
     }
 }
 
+impl Phases {
+    /// The shifts for a metric window of `scale` input pixels per working pixel: four
+    /// under [`Phases::Auto`] when the scale is at least 1.5.
+    pub fn shifts_at_scale(self, scale: f64) -> &'static [(i64, i64)] {
+        match self {
+            Phases::One => &ONE,
+            Phases::Four => &FOUR,
+            Phases::Auto if scale >= 1.5 => &FOUR,
+            Phases::Auto => &ONE,
+        }
+    }
+}
+
 impl FromStr for Phases {
     type Err = Error;
 

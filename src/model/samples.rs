@@ -6,6 +6,7 @@ use super::encode::{centre_shift, encode_input, resize_nearest, translate};
 use super::{ClickEncoding, FcnDolConfig};
 use crate::data::distance::{squared_distances_in, Window};
 use crate::data::seeds::{distance_transform, random_interior_pixel};
+use crate::stereo::Intrinsics;
 use crate::{Error, Raster, Result};
 use rand::Rng;
 
@@ -19,6 +20,9 @@ pub struct TrainScene {
     pub labels: Raster<u16>,
     /// The ids of the graspable instances (the only masks trained and scored).
     pub graspable: Vec<u16>,
+    /// The camera, for a scene kept at its own size (metric models and evaluation);
+    /// `None` for a scene resized to a working size.
+    pub intrinsics: Option<Intrinsics>,
 }
 
 impl TrainScene {
@@ -47,20 +51,30 @@ impl TrainScene {
             depth: Raster { width: w, height: h, data: d },
             labels: Raster { width: w, height: h, data: l },
             graspable,
+            intrinsics: None,
         })
     }
 
     /// From a scene folder as [`crate::data::read_scene`] returns it (SGM depth, the
-    /// graspable objects of `scene.json`).
+    /// graspable objects of `scene.json`): resized to the working size, or kept at its
+    /// own size with its camera for a metric model.
     pub fn from_scene(scene: &crate::data::Scene, config: &FcnDolConfig) -> Result<Self> {
+        if config.pixel_mm > 0.0 {
+            return Ok(Self::at_input_size(scene));
+        }
         let graspable = scene.meta.graspable().map(|o| o.id).collect();
         Self::new(&scene.depth_m(), &scene.labels, graspable, config)
     }
 
-    /// A scene folder at its own size (for evaluation and the demo).
+    /// A scene folder at its own size, with its camera (for evaluation and the demo).
     pub fn at_input_size(scene: &crate::data::Scene) -> Self {
         let graspable = scene.meta.graspable().map(|o| o.id).collect();
-        TrainScene { depth: scene.depth_m(), labels: scene.labels.clone(), graspable }
+        TrainScene {
+            depth: scene.depth_m(),
+            labels: scene.labels.clone(),
+            graspable,
+            intrinsics: Some(scene.meta.intrinsics),
+        }
     }
 
     /// The mask (0/1) of instance `id`.
@@ -113,6 +127,21 @@ impl Augment {
         Augment { mirror: rng.random::<bool>(), rotation: rng.random_range(0..4u8) }
     }
 
+    /// Where pixel `p` of a `size` raster lands in [`Augment::apply`]'s result.
+    pub fn apply_pixel(self, p: (usize, usize), size: (usize, usize)) -> (usize, usize) {
+        let (mut x, mut y) = p;
+        let (mut w, mut h) = size;
+        if self.mirror {
+            x = w - 1 - x;
+        }
+        for _ in 0..self.rotation {
+            // Counter-clockwise: old (x, y) goes to new (y, W − 1 − x); new size H × W.
+            (x, y) = (y, w - 1 - x);
+            (w, h) = (h, w);
+        }
+        (x, y)
+    }
+
     /// The augmented raster (a quarter turn swaps width and height).
     pub fn apply<T: Copy>(self, src: &Raster<T>) -> Raster<T> {
         let (w, h) = src.size();
@@ -161,7 +190,7 @@ pub fn encode_sample(
             targets.resize(start + hw, 0.0);
             translate(&mask, w, h, centre_shift(click, w, h), 0.0, &mut targets[start..]);
         }
-        ClickEncoding::Disk => targets.extend(mask),
+        ClickEncoding::Disk | ClickEncoding::Clicks => targets.extend(mask),
     }
 }
 

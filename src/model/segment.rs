@@ -16,13 +16,17 @@
 //! IoU 0.884 on the held-out multi-object scenes, against 0.924 this way
 //! (`examples/oracle_iou`).
 
-use super::encode::{centre_shift, encode_input, is_valid_depth, resize_bilinear, to_working, translate};
+use super::encode::{
+    centre_shift, encode_clicks, encode_input, is_valid_depth, resize_bilinear, to_working, translate,
+};
 use super::net::NetworkBuffers;
 use super::phases::{add_resampled, click_in_phase, sample_phase, Phases};
+use super::window::{depth_near, Window};
 use super::{ClickEncoding, FcnDol};
 use crate::nn::ops::sigmoid_f32;
+use crate::stereo::Intrinsics;
 use crate::tensor::Tensor;
-use crate::{Error, Raster, Result};
+use crate::{Click, Error, Raster, Result};
 
 /// Runs `f` on a worker of the rayon pool (in place if this thread is one). The parallel
 /// loops inside `f` then queue their tasks on that worker's own deque, which stops
@@ -44,18 +48,173 @@ pub const DEFAULT_THRESHOLD: f32 = 0.8;
 /// symmetries of the square (`samples::Augment`).
 const VIEWS: [(bool, bool); 4] = [(false, false), (true, false), (false, true), (true, true)];
 
+/// Where the working grid lies on the input of the last run.
+#[derive(Clone, Copy, Debug)]
+enum Grid {
+    /// The whole input resized to the working size ([`super::phases`]).
+    Whole,
+    /// A metric window ([`super::window`]).
+    Metric(Window),
+}
+
+/// One segmentation request: the depth map, the clicks in order, and optionally the
+/// previous mask and the objects already accepted.
+#[derive(Clone, Copy, Debug)]
+pub struct Query<'a> {
+    /// Depth, metres for a metric model with a camera (any unit otherwise); invalid =
+    /// non-finite or ≤ 0.
+    pub depth: &'a Raster<f32>,
+    /// The clicks in the order given: at least one positive; the first positive one
+    /// anchors the object.
+    pub clicks: &'a [Click],
+    /// The previous mask (nonzero = inside), the depth's size.
+    pub prev_mask: Option<&'a Raster<u8>>,
+    /// The union of the objects already accepted (nonzero = taken), the depth's size:
+    /// those pixels are never in the mask.
+    pub exclude: Option<&'a Raster<u8>>,
+}
+
+impl<'a> Query<'a> {
+    /// Clicks on a depth map, with no previous mask and nothing excluded.
+    pub fn new(depth: &'a Raster<f32>, clicks: &'a [Click]) -> Self {
+        Query { depth, clicks, prev_mask: None, exclude: None }
+    }
+
+    /// With the previous mask.
+    pub fn with_prev_mask(self, mask: Option<&'a Raster<u8>>) -> Self {
+        Query { prev_mask: mask, ..self }
+    }
+
+    /// With the accepted objects excluded.
+    pub fn with_exclude(self, exclude: Option<&'a Raster<u8>>) -> Self {
+        Query { exclude, ..self }
+    }
+
+    /// Errors unless the clicks, masks and depth fit together (module documentation).
+    fn check(&self) -> Result<()> {
+        let (w, h) = self.depth.size();
+        if self.clicks.is_empty() {
+            return Err(Error::invalid("clicks", "no click: give at least one positive click"));
+        }
+        if !self.clicks.iter().any(|c| c.positive) {
+            return Err(Error::invalid("clicks", "only negative clicks: give at least one positive click"));
+        }
+        for c in self.clicks {
+            if c.x >= w || c.y >= h {
+                return Err(Error::invalid(
+                    "click",
+                    format!("({}, {}) is outside the {w}x{h} depth map", c.x, c.y),
+                ));
+            }
+            let d = *self.depth.get(c.x, c.y);
+            if c.positive && !is_valid_depth(d) {
+                return Err(Error::invalid(
+                    "click",
+                    format!("({}, {}) is on invalid depth ({d}): click on a measured pixel", c.x, c.y),
+                ));
+            }
+        }
+        for (what, m) in [("previous mask", self.prev_mask), ("exclusion mask", self.exclude)] {
+            if let Some(m) = m {
+                if m.size() != (w, h) {
+                    return Err(Error::invalid(
+                        what,
+                        format!("{}x{} but the depth map is {w}x{h}", m.width, m.height),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The result of [`Segmenter::segment_query`], borrowed from the segmenter's buffers.
+#[derive(Clone, Copy, Debug)]
+pub struct Segmentation<'s> {
+    /// The mask (0/1), the input's size.
+    pub mask: &'s Raster<u8>,
+    /// The mask probability, the input's size.
+    pub probability: &'s Raster<f32>,
+    /// The contour probability, the input's size.
+    pub contours: &'s Raster<f32>,
+}
+
+/// The settings of a [`Segmenter`], validated by [`SegmenterBuilder::build`].
+#[derive(Clone, Debug)]
+pub struct SegmenterBuilder {
+    model: FcnDol,
+    threshold: f32,
+    views: usize,
+    phases: Phases,
+    camera: Option<Intrinsics>,
+}
+
+impl SegmenterBuilder {
+    /// The probability above which a pixel is in the mask, in (0, 1) (default
+    /// [`DEFAULT_THRESHOLD`]).
+    pub fn threshold(mut self, threshold: f32) -> Self {
+        self.threshold = threshold;
+        self
+    }
+
+    /// Test-time augmentation: average over `views` mirror images (1, the default; 2: and
+    /// left-right; 4: and up-down, and both), one batch.
+    pub fn views(mut self, views: usize) -> Self {
+        self.views = views;
+        self
+    }
+
+    /// How inputs larger than the working size are sampled ([`Phases`], default auto).
+    pub fn phases(mut self, phases: Phases) -> Self {
+        self.phases = phases;
+        self
+    }
+
+    /// The camera's intrinsics, for a metric model ([`super::window`]); without them a
+    /// metric model sees the whole image resized to its working size.
+    pub fn camera(mut self, camera: Option<Intrinsics>) -> Self {
+        self.camera = camera;
+        self
+    }
+
+    /// The segmenter; errors on a threshold outside (0, 1), views other than 1, 2 or 4,
+    /// or invalid intrinsics.
+    pub fn build(self) -> Result<Segmenter> {
+        if !(self.threshold > 0.0 && self.threshold < 1.0) {
+            return Err(Error::invalid("threshold", format!("{} is not in (0, 1)", self.threshold)));
+        }
+        if ![1, 2, 4].contains(&self.views) {
+            return Err(Error::invalid("views", format!("{} views: use 1, 2 or 4", self.views)));
+        }
+        if let Some(k) = &self.camera {
+            k.validate()?;
+        }
+        let mut s = Segmenter::with_model(self.model);
+        s.threshold = self.threshold;
+        s.views = self.views;
+        s.phases = self.phases;
+        s.camera = self.camera;
+        Ok(s)
+    }
+}
+
 /// A model with every buffer inference needs. [`Segmenter::run`] runs on a worker of the
 /// rayon pool (the calling thread if it is one).
 #[derive(Debug)]
 pub struct Segmenter {
     model: FcnDol,
-    /// Probability above which a pixel is in the mask.
-    pub threshold: f32,
+    threshold: f32,
     views: usize,
+    camera: Option<Intrinsics>,
     view_depth: Vec<f32>,
     view_mask: Vec<f32>,
     buffers: NetworkBuffers,
     work_depth: Vec<f32>,
+    work_prev: Vec<u8>,
+    work_exclude: Vec<u8>,
+    view_prev: Vec<u8>,
+    view_exclude: Vec<u8>,
+    work_click_list: Vec<Click>,
     scratch: Vec<f32>,
     input: Tensor,
     work_mask: Vec<f32>,
@@ -64,7 +223,11 @@ pub struct Segmenter {
     contour_prob: Raster<f32>,
     work_cut: Vec<f32>,
     cut_up: Raster<f32>,
+    mask: Raster<u8>,
+    exclude: Raster<u8>,
+    has_exclude: bool,
     phases: Phases,
+    grid: Grid,
     /// The phase shifts of the last run.
     shifts: &'static [(i64, i64)],
     /// The working-resolution click of each phase of the last run.
@@ -72,8 +235,17 @@ pub struct Segmenter {
 }
 
 impl Segmenter {
-    /// A segmenter with the [`DEFAULT_THRESHOLD`].
+    /// A segmenter with the default settings ([`Segmenter::builder`] sets others).
     pub fn new(model: FcnDol) -> Self {
+        Self::with_model(model)
+    }
+
+    /// The settings of a segmenter of `model`, starting from the defaults.
+    pub fn builder(model: FcnDol) -> SegmenterBuilder {
+        SegmenterBuilder { model, threshold: DEFAULT_THRESHOLD, views: 1, phases: Phases::Auto, camera: None }
+    }
+
+    fn with_model(model: FcnDol) -> Self {
         let c = model.config();
         let hw = c.width * c.height;
         let input = Tensor::zeros(&[1, c.in_channels(), c.height, c.width]);
@@ -81,10 +253,16 @@ impl Segmenter {
             model,
             threshold: DEFAULT_THRESHOLD,
             views: 1,
+            camera: None,
             view_depth: Vec::with_capacity(hw),
             view_mask: vec![0.0; hw],
             buffers: NetworkBuffers::default(),
             work_depth: Vec::with_capacity(hw),
+            work_prev: Vec::with_capacity(hw),
+            work_exclude: Vec::with_capacity(hw),
+            view_prev: Vec::with_capacity(hw),
+            view_exclude: Vec::with_capacity(hw),
+            work_click_list: Vec::with_capacity(64),
             scratch: Vec::with_capacity(hw),
             input,
             work_mask: vec![0.0; hw],
@@ -93,7 +271,11 @@ impl Segmenter {
             contour_prob: Raster::filled(0, 0, 0.0),
             work_cut: vec![0.0; hw],
             cut_up: Raster::filled(0, 0, 0.0),
+            mask: Raster::filled(0, 0, 0),
+            exclude: Raster::filled(0, 0, 0),
+            has_exclude: false,
             phases: Phases::Auto,
+            grid: Grid::Whole,
             shifts: &[(0, 0)],
             work_clicks: [(0, 0); 4],
         }
@@ -102,6 +284,39 @@ impl Segmenter {
     /// The model.
     pub fn model(&self) -> &FcnDol {
         &self.model
+    }
+
+    /// The mask threshold.
+    pub fn threshold(&self) -> f32 {
+        self.threshold
+    }
+
+    /// Sets the mask threshold (in (0, 1), else an error).
+    pub fn set_threshold(&mut self, threshold: f32) -> Result<()> {
+        if !(threshold > 0.0 && threshold < 1.0) {
+            return Err(Error::invalid("threshold", format!("{threshold} is not in (0, 1)")));
+        }
+        self.threshold = threshold;
+        Ok(())
+    }
+
+    /// The camera's intrinsics, if set.
+    pub fn camera(&self) -> Option<&Intrinsics> {
+        self.camera.as_ref()
+    }
+
+    /// Sets (or clears) the camera's intrinsics ([`SegmenterBuilder::camera`]).
+    pub fn set_camera(&mut self, camera: Option<Intrinsics>) -> Result<()> {
+        if let Some(k) = &camera {
+            k.validate()?;
+        }
+        self.camera = camera;
+        Ok(())
+    }
+
+    /// Whether the last run used a metric window (a metric model with a camera).
+    pub fn is_metric(&self) -> bool {
+        self.model.config().pixel_mm > 0.0 && self.camera.is_some()
     }
 
     /// Test-time augmentation: average the probabilities over `views` mirror images of the
@@ -132,45 +347,99 @@ impl Segmenter {
         self.phases
     }
 
+    /// Segments the object of `query`: the mask (cut at the threshold), its probability
+    /// and the contour probability, all the input's size. After the first call at a size
+    /// it allocates nothing. Errors on an empty click list, no positive click, a click
+    /// outside the map, a positive click on invalid depth, or masks of another size.
+    pub fn segment_query(&mut self, query: &Query<'_>) -> Result<Segmentation<'_>> {
+        query.check()?;
+        on_pool(|| self.run_here(query))?;
+        let mut mask = std::mem::replace(&mut self.mask, Raster::filled(0, 0, 0));
+        self.cut(self.threshold, &mut mask);
+        self.mask = mask;
+        Ok(Segmentation { mask: &self.mask, probability: &self.mask_prob, contours: &self.contour_prob })
+    }
+
     /// Runs the network for a click at pixel `(x, y)` of `depth`; afterwards
     /// [`Segmenter::mask_probability`] and [`Segmenter::contour_probability`] hold the maps
     /// at the input's size. Errors if the click is outside the map or on invalid depth.
     pub fn run(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<()> {
-        on_pool(|| self.run_here(depth, click))
+        let clicks = [Click::positive(click.0, click.1)];
+        let query = Query::new(depth, &clicks);
+        query.check()?;
+        on_pool(|| self.run_here(&query))
     }
 
     /// [`Segmenter::run`] on the calling thread.
-    fn run_here(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<()> {
+    fn run_here(&mut self, query: &Query<'_>) -> Result<()> {
+        let depth = query.depth;
         let (w, h) = (depth.width, depth.height);
-        if click.0 >= w || click.1 >= h {
-            return Err(Error::invalid(
-                "click",
-                format!("({}, {}) is outside the {w}x{h} depth map", click.0, click.1),
-            ));
-        }
-        let d = *depth.get(click.0, click.1);
-        if !is_valid_depth(d) {
-            return Err(Error::invalid(
-                "click",
-                format!("({}, {}) is on invalid depth ({d}): click on a measured pixel", click.0, click.1),
-            ));
-        }
+        let anchor = query.clicks.iter().find(|c| c.positive).expect("checked").pixel();
+        let d = *depth.get(anchor.0, anchor.1);
         let config = self.model.config();
-        let (cw, ch, encoding) = (config.width, config.height, config.click);
-        let shifts = self.phases.shifts((w, h), (cw, ch));
+        let (cw, ch, encoding, pixel_mm) = (config.width, config.height, config.click, config.pixel_mm);
+        self.grid = match (&self.camera, pixel_mm > 0.0) {
+            (Some(camera), true) => {
+                let z = depth_near(depth, anchor, &mut self.scratch).unwrap_or(d);
+                Grid::Metric(Window::metric(camera, (w, h), (cw, ch), anchor, z, pixel_mm, 1.0)?)
+            }
+            _ => Grid::Whole,
+        };
+        let shifts = match self.grid {
+            Grid::Whole => self.phases.shifts((w, h), (cw, ch)),
+            Grid::Metric(win) => self.phases.shifts_at_scale(win.scale),
+        };
         let (hw, cin, views, phases) = (cw * ch, encoding.channels(), self.views, shifts.len());
         let batch = phases * views;
         if self.input.shape() != [batch, cin, ch, cw] {
             self.input = Tensor::zeros(&[batch, cin, ch, cw]);
         }
         self.shifts = shifts;
+        self.has_exclude = query.exclude.is_some();
+        if let Some(e) = query.exclude {
+            if self.exclude.size() != e.size() {
+                self.exclude = Raster::filled(w, h, 0);
+            }
+            self.exclude.data.copy_from_slice(&e.data);
+        }
         for (p, &shift) in shifts.iter().enumerate() {
-            // Phase (0, 0) samples as `resize_nearest` does; its click keeps `to_working`.
-            sample_phase(depth, (cw, ch), shift, &mut self.work_depth);
-            let wc = if shift == (0, 0) {
-                to_working(click, (w, h), (cw, ch))
-            } else {
-                click_in_phase(click, (w, h), (cw, ch), shift)
+            let wc = match self.grid {
+                Grid::Whole => {
+                    // Phase (0, 0) samples as `resize_nearest` does; its click keeps `to_working`.
+                    sample_phase(depth, (cw, ch), shift, &mut self.work_depth);
+                    let at = |c: (usize, usize)| {
+                        if shift == (0, 0) {
+                            to_working(c, (w, h), (cw, ch))
+                        } else {
+                            click_in_phase(c, (w, h), (cw, ch), shift)
+                        }
+                    };
+                    self.work_click_list.clear();
+                    self.work_click_list.extend(query.clicks.iter().map(|c| {
+                        let (x, y) = at(c.pixel());
+                        Click { x, y, positive: c.positive }
+                    }));
+                    for (m, out) in [(query.prev_mask, &mut self.work_prev), (query.exclude, &mut self.work_exclude)] {
+                        if let Some(m) = m {
+                            sample_phase(m, (cw, ch), shift, out);
+                        }
+                    }
+                    at(anchor)
+                }
+                Grid::Metric(win) => {
+                    win.sample(depth, shift, f32::INFINITY, &mut self.work_depth);
+                    self.work_click_list.clear();
+                    self.work_click_list.extend(query.clicks.iter().filter_map(|c| {
+                        let (x, y) = win.to_working(c.pixel(), shift)?;
+                        Some(Click { x, y, positive: c.positive })
+                    }));
+                    for (m, out) in [(query.prev_mask, &mut self.work_prev), (query.exclude, &mut self.work_exclude)] {
+                        if let Some(m) = m {
+                            win.sample(m, shift, 0, out);
+                        }
+                    }
+                    win.to_working(anchor, shift).expect("the window holds its anchor")
+                }
             };
             if !is_valid_depth(self.work_depth[wc.1 * cw + wc.0]) {
                 // The nearest working pixel fell on a hole: use the click's own depth there.
@@ -182,7 +451,28 @@ impl Segmenter {
                 let click = mirror_pixel(wc, (cw, ch), flip);
                 let b = p * views + v;
                 let out = &mut self.input.data_mut()[b * cin * hw..(b + 1) * cin * hw];
-                encode_input(&self.view_depth, (cw, ch), click, encoding, &mut self.scratch, out);
+                if encoding == ClickEncoding::Clicks {
+                    for c in self.work_click_list.iter_mut() {
+                        let (x, y) = mirror_pixel(c.pixel(), (cw, ch), flip);
+                        (c.x, c.y) = (x, y);
+                    }
+                    let prev = query.prev_mask.map(|_| {
+                        mirror(&self.work_prev, (cw, ch), flip, &mut self.view_prev);
+                        &self.view_prev[..]
+                    });
+                    let exclude = query.exclude.map(|_| {
+                        mirror(&self.work_exclude, (cw, ch), flip, &mut self.view_exclude);
+                        &self.view_exclude[..]
+                    });
+                    encode_clicks(&self.view_depth, (cw, ch), &self.work_click_list, prev, exclude, &mut self.scratch, out);
+                    // Back to the unmirrored clicks for the next view (each mirror is its own inverse).
+                    for c in self.work_click_list.iter_mut() {
+                        let (x, y) = mirror_pixel(c.pixel(), (cw, ch), flip);
+                        (c.x, c.y) = (x, y);
+                    }
+                } else {
+                    encode_input(&self.view_depth, (cw, ch), click, encoding, &mut self.scratch, out);
+                }
             }
         }
         let logits = self.model.infer(&self.input, &mut self.buffers)?.data();
@@ -204,7 +494,7 @@ impl Segmenter {
                         let (dx, dy) = centre_shift(click, cw, ch);
                         translate(mask_logits, cw, ch, (-dx, -dy), f32::NEG_INFINITY, &mut self.view_mask);
                     }
-                    ClickEncoding::Disk => self.view_mask.copy_from_slice(mask_logits),
+                    ClickEncoding::Disk | ClickEncoding::Clicks => self.view_mask.copy_from_slice(mask_logits),
                 }
                 for y in 0..ch {
                     for x in 0..cw {
@@ -222,8 +512,15 @@ impl Segmenter {
                 *r = Raster::filled(w, h, 0.0);
             }
         }
-        resample(&self.work_mask, (cw, ch), shifts, &mut self.mask_prob);
-        resample(&self.work_contour, (cw, ch), shifts, &mut self.contour_prob);
+        resample(&self.work_mask, (cw, ch), self.grid, shifts, &mut self.mask_prob);
+        resample(&self.work_contour, (cw, ch), self.grid, shifts, &mut self.contour_prob);
+        if self.has_exclude {
+            for (p, &e) in self.mask_prob.data.iter_mut().zip(&self.exclude.data) {
+                if e != 0 {
+                    *p = 0.0;
+                }
+            }
+        }
         Ok(())
     }
 
@@ -239,10 +536,10 @@ impl Segmenter {
         Ok(())
     }
 
-    /// The mask of the last [`Segmenter::run`] at `threshold`, into `mask` (resized to the
-    /// input if needed), without running the network again: the working-resolution
-    /// probability cut at `threshold`, resampled to the input size and cut at ½ (the module
-    /// documentation says why). Before any run the mask is empty.
+    /// The mask of the last run at `threshold`, into `mask` (resized to the input if
+    /// needed), without running the network again: the working-resolution probability cut
+    /// at `threshold`, resampled to the input size and cut at ½ (the module documentation
+    /// says why); excluded pixels are never in it. Before any run the mask is empty.
     pub fn cut(&mut self, threshold: f32, mask: &mut Raster<u8>) {
         let size = self.mask_prob.size();
         if mask.size() != size {
@@ -254,8 +551,11 @@ impl Segmenter {
             self.cut_up = Raster::filled(size.0, size.1, 0.0);
         }
         let c = self.model.config();
-        resample(&self.work_cut, (c.width, c.height), self.shifts, &mut self.cut_up);
+        resample(&self.work_cut, (c.width, c.height), self.grid, self.shifts, &mut self.cut_up);
         mask.data.iter_mut().zip(&self.cut_up.data).for_each(|(m, &v)| *m = u8::from(v >= 0.5));
+        if self.has_exclude && self.exclude.size() == size {
+            mask.data.iter_mut().zip(&self.exclude.data).for_each(|(m, &e)| *m &= u8::from(e == 0));
+        }
     }
 
     /// The resampled 0/1 map of the last [`Segmenter::cut`] (before its cut at ½).
@@ -283,7 +583,15 @@ impl Segmenter {
 
 /// The average over the phases `shifts` of the planes `src` (one `w × h` plane per
 /// phase) resampled to `dst`'s size; one phase is [`resize_bilinear`] exactly.
-fn resample(src: &[f32], (w, h): (usize, usize), shifts: &[(i64, i64)], dst: &mut Raster<f32>) {
+fn resample(src: &[f32], (w, h): (usize, usize), grid: Grid, shifts: &[(i64, i64)], dst: &mut Raster<f32>) {
+    if let Grid::Metric(win) = grid {
+        dst.data.fill(0.0);
+        let weight = 1.0 / shifts.len() as f32;
+        for (plane, &shift) in src.chunks_exact(w * h).zip(shifts) {
+            win.add_resampled(plane, shift, weight, dst);
+        }
+        return;
+    }
     if let [(0, 0)] = shifts {
         return resize_bilinear(&src[..w * h], (w, h), dst);
     }
@@ -300,7 +608,7 @@ fn mirror_pixel(p: (usize, usize), (w, h): (usize, usize), (mx, my): (bool, bool
 }
 
 /// `src` (`w × h`) under the mirrors `flip`, into `out`.
-fn mirror(src: &[f32], (w, h): (usize, usize), flip: (bool, bool), out: &mut Vec<f32>) {
+fn mirror<T: Copy>(src: &[T], (w, h): (usize, usize), flip: (bool, bool), out: &mut Vec<T>) {
     out.clear();
     out.extend((0..w * h).map(|i| {
         let (sx, sy) = mirror_pixel((i % w, i / w), (w, h), flip);

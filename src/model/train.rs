@@ -11,18 +11,20 @@
 //! IoU of one most-interior click per graspable instance (threshold 0.8) and contour F.
 
 use super::checkpoint::{load_checkpoint, save_checkpoint};
+use super::corrections::{draft, uses_drafts, Draft, MAX_EXTRA_CLICKS};
+use super::net::NetworkBuffers;
 use super::samples::{boundary_weights, encode_sample, random_click, Augment, TrainScene};
 use super::validate::{validate, Validation};
 use super::FcnDol;
 use crate::data::contours_from_labels;
-use crate::nn::ops::weighted_logistic_channels;
+use crate::nn::ops::{sigmoid_f32, weighted_logistic_channels};
 use crate::nn::optim::{clip_grad_norm, Adam, AdamConfig, CosineLr, LrSchedule, Optimizer};
 use crate::nn::Tape;
 use crate::tensor::Tensor;
 use crate::{Error, Raster, Result};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -206,6 +208,8 @@ pub struct Trainer {
     /// learning-rate schedule still spans); `None` runs them all. Not saved: a run
     /// resumed without it goes on to the end.
     pub stop_after: Option<usize>,
+    /// Inference buffers of the simulated corrections.
+    buffers: NetworkBuffers,
 }
 
 fn mix(seed: u64, a: u64, b: u64) -> u64 {
@@ -235,7 +239,7 @@ impl Trainer {
             history: Vec::new(),
             adam_steps: Vec::new(),
         };
-        Ok(Trainer { model, opt, state, stop_after: None })
+        Ok(Trainer { model, opt, state, stop_after: None, buffers: NetworkBuffers::default() })
     }
 
     /// Resumes the run saved at `path`; `epochs` (if given) replaces the total.
@@ -247,7 +251,7 @@ impl Trainer {
             state.options.epochs = e;
         }
         state.options.checkpoint = Some(path.to_path_buf());
-        Ok(Trainer { model, opt, state, stop_after: None })
+        Ok(Trainer { model, opt, state, stop_after: None, buffers: NetworkBuffers::default() })
     }
 
     /// The epoch's samples `(scene, instance)` in their shuffled order.
@@ -277,12 +281,30 @@ impl Trainer {
         let config = self.model.config().clone();
         let aug = Augment::random(rng);
         let (mut inputs, mut targets, mut n, mut size) = (Vec::new(), Vec::new(), 0usize, (0, 0));
-        for &(si, id) in items {
+        if uses_drafts(config.click) {
+            let mut drafts: Vec<Draft> =
+                items.iter().filter_map(|&(si, id)| draft(&scenes[si], id, &config, aug, rng)).collect();
+            if drafts.is_empty() {
+                return Ok(None);
+            }
+            self.simulate_corrections(&mut drafts, rng)?;
+            let (cin, hw) = (config.in_channels(), drafts[0].size.0 * drafts[0].size.1);
+            inputs.resize(drafts.len() * cin * hw, 0.0);
+            let mut scratch = Vec::new();
+            for (d, out) in drafts.iter().zip(inputs.chunks_exact_mut(cin * hw)) {
+                d.encode(&mut scratch, out);
+                d.targets(&mut targets);
+            }
+            n = drafts.len();
+            size = drafts[0].size;
+        }
+        for &(si, id) in items.iter().filter(|_| !uses_drafts(config.click)) {
             let scene = &scenes[si];
             let view = TrainScene {
                 depth: aug.apply(&scene.depth),
                 labels: aug.apply(&scene.labels),
                 graspable: scene.graspable.clone(),
+                intrinsics: None,
             };
             let Some(click) = random_click(&view, id, rng) else { continue };
             encode_sample(&view, &aug.apply(&edges[si]), id, click, config.click, &mut inputs, &mut targets);
@@ -333,6 +355,27 @@ impl Trainer {
         Ok(Some(loss))
     }
 
+    /// 0 to [`MAX_EXTRA_CLICKS`] corrections of every draft with the model (no tape).
+    fn simulate_corrections(&mut self, drafts: &mut [Draft], rng: &mut StdRng) -> Result<()> {
+        let rounds = rng.random_range(0..=MAX_EXTRA_CLICKS);
+        let config = self.model.config().clone();
+        let (w, h) = drafts[0].size;
+        let (cin, hw) = (config.in_channels(), w * h);
+        let mut scratch = Vec::new();
+        for _ in 0..rounds {
+            let mut input = Tensor::zeros(&[drafts.len(), cin, h, w]);
+            for (d, out) in drafts.iter().zip(input.data_mut().chunks_exact_mut(cin * hw)) {
+                d.encode(&mut scratch, out);
+            }
+            let logits = self.model.infer(&input, &mut self.buffers)?.data();
+            for (b, d) in drafts.iter_mut().enumerate() {
+                let prob: Vec<f32> = logits[(2 * b + 1) * hw..(2 * b + 2) * hw].iter().map(|&l| sigmoid_f32(l)).collect();
+                d.correct(&prob, rng);
+            }
+        }
+        Ok(())
+    }
+
     fn checkpoint(&self, on_event: &mut dyn FnMut(TrainEvent<'_>)) -> Result<()> {
         if let Some(path) = &self.state.options.checkpoint {
             save_checkpoint(path, &self.model, &self.opt, &self.state)?;
@@ -351,8 +394,13 @@ impl Trainer {
         if train.iter().all(|s| s.graspable.is_empty()) {
             return Err(Error::invalid("training data", "no graspable instance in the training scenes"));
         }
-        // The contour targets, once per scene (they commute with the augmentations).
-        let edges: Vec<Raster<u8>> = train.par_iter().map(|s| contours_from_labels(&s.labels)).collect();
+        // The contour targets, once per scene (they commute with the augmentations); drafts
+        // make theirs on the window they sample.
+        let edges: Vec<Raster<u8>> = if uses_drafts(self.model.config().click) {
+            Vec::new()
+        } else {
+            train.par_iter().map(|s| contours_from_labels(&s.labels)).collect()
+        };
         let started = Instant::now();
         let (mut samples_done, batch) = (0usize, self.state.options.batch);
         let epochs = self.state.options.epochs;

@@ -40,6 +40,7 @@ pub fn validate(model: &FcnDol, scenes: &[TrainScene]) -> Result<Validation> {
     let (mut iou_sum, mut clicks, mut counts) = (0.0, 0usize, Vec::new());
     let options = ContourOptions { thresholds: 25, ..ContourOptions::default() };
     for scene in scenes {
+        seg.set_camera(scene.intrinsics)?;
         let gt_edges = gt_contours(&scene.labels);
         let mut scored_contours = false;
         for (id, click) in scene.interior_clicks() {
