@@ -91,6 +91,30 @@ impl Intrinsics {
     pub fn hfov_deg(&self) -> f64 {
         2.0 * (self.width as f64 / 2.0 / self.fx).atan().to_degrees()
     }
+
+    /// The intrinsics of the whole image resized to `width × height` (the image edges map
+    /// to the new edges, as an area resize or pixel binning does; the factors along x and y
+    /// may differ). With pixel centres at integers a point at `u` moves to
+    /// `(u + ½)·s − ½`, so `cx' = (cx + ½)·sx − ½` and `fx' = fx·sx`. Errors for a zero
+    /// size.
+    pub fn scaled_to(&self, width: usize, height: usize) -> Result<Intrinsics> {
+        if width == 0 || height == 0 || self.width == 0 || self.height == 0 {
+            return Err(Error::invalid(
+                "image size",
+                format!("cannot scale {}x{} intrinsics to {width}x{height}", self.width, self.height),
+            ));
+        }
+        let sx = width as f64 / self.width as f64;
+        let sy = height as f64 / self.height as f64;
+        Ok(Intrinsics {
+            fx: self.fx * sx,
+            fy: self.fy * sy,
+            cx: (self.cx + 0.5) * sx - 0.5,
+            cy: (self.cy + 0.5) * sy - 0.5,
+            width,
+            height,
+        })
+    }
 }
 
 /// A posed pinhole camera: `pose` maps the camera frame to the world.
@@ -364,5 +388,30 @@ mod tests {
         let k = Intrinsics::centred(640, 480, 500.0);
         let json = serde_json::to_string(&k).unwrap();
         assert_eq!(serde_json::from_str::<Intrinsics>(&json).unwrap(), k);
+    }
+
+    #[test]
+    fn scaled_intrinsics_keep_the_image_edges_and_binned_pixel_centres() {
+        let k = Intrinsics { fx: 612.5, fy: 608.25, cx: 321.7, cy: 236.9, width: 640, height: 480 };
+        for (w, h) in [(320, 240), (160, 120), (1280, 960), (424, 240)] {
+            let s = k.scaled_to(w, h).unwrap();
+            // The rays through the image corners (pixel edges) are unchanged by a resize.
+            let corners = |k: &Intrinsics| {
+                let (r, b) = (k.width as f64 - 0.5, k.height as f64 - 0.5);
+                [(-0.5, -0.5), (r, -0.5), (-0.5, b), (r, b)].map(|(u, v)| k.direction(u, v))
+            };
+            for (a, b) in corners(&k).iter().zip(corners(&s)) {
+                assert!((*a - b).length() < 1e-12, "{w}x{h}: {a:?} vs {b:?}");
+            }
+        }
+        // 2x2 binning: new pixel (i, j) covers old pixels 2i..2i+1, so its centre is the old
+        // image point (2i + ½, 2j + ½).
+        let half = k.scaled_to(320, 240).unwrap();
+        for (i, j) in [(0.0, 0.0), (10.0, 7.0), (319.0, 239.0)] {
+            let old = k.direction(2.0 * i + 0.5, 2.0 * j + 0.5);
+            assert!((half.direction(i, j) - old).length() < 1e-12);
+        }
+        assert!(k.scaled_to(0, 240).is_err());
+        assert_eq!(k.scaled_to(640, 480).unwrap(), k);
     }
 }
