@@ -48,6 +48,76 @@ pub fn read_gray_normalized(path: impl AsRef<Path>) -> Result<Raster<f32>> {
     }
 }
 
+/// The colour type a PNG file declares in its header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PngColour {
+    /// One gray channel.
+    Gray,
+    /// Gray and alpha.
+    GrayAlpha,
+    /// Red, green, blue.
+    Rgb,
+    /// Red, green, blue, alpha.
+    Rgba,
+    /// Indices into a palette of RGB colours.
+    Palette,
+}
+
+/// What a PNG file's header (its `IHDR` chunk) declares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PngHeader {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Bits per sample (per palette index for palette files): 1, 2, 4, 8 or 16.
+    pub bit_depth: u8,
+    /// The colour type.
+    pub colour: PngColour,
+}
+
+impl PngHeader {
+    /// The header's layout in words, e.g. `"8-bit grayscale"`, `"16-bit RGB"`, `"palette"`.
+    pub fn describe(&self) -> String {
+        let colour = match self.colour {
+            PngColour::Gray => "grayscale",
+            PngColour::GrayAlpha => "grayscale+alpha",
+            PngColour::Rgb => "RGB",
+            PngColour::Rgba => "RGBA",
+            PngColour::Palette => return "palette".into(),
+        };
+        format!("{}-bit {colour}", self.bit_depth)
+    }
+}
+
+/// Reads only the header of a PNG file: its size, bit depth and colour type (what the
+/// decoder's output hides: a palette file decodes to RGB).
+pub fn read_png_header(path: impl AsRef<Path>) -> Result<PngHeader> {
+    use std::io::Read;
+    let path = path.as_ref();
+    let mut head = [0u8; 29];
+    let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    file.read_exact(&mut head).map_err(|_| Error::format(path, "not a PNG (too short for a header)"))?;
+    const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
+    if head[..8] != SIGNATURE || &head[12..16] != b"IHDR" {
+        return Err(Error::format(path, "not a PNG (no PNG signature and IHDR header)"));
+    }
+    let be32 = |at: usize| u32::from_be_bytes([head[at], head[at + 1], head[at + 2], head[at + 3]]);
+    let (bit_depth, code) = (head[24], head[25]);
+    let colour = match code {
+        0 => PngColour::Gray,
+        2 => PngColour::Rgb,
+        3 => PngColour::Palette,
+        4 => PngColour::GrayAlpha,
+        6 => PngColour::Rgba,
+        _ => return Err(Error::format(path, format!("PNG colour type {code} does not exist"))),
+    };
+    if ![1, 2, 4, 8, 16].contains(&bit_depth) {
+        return Err(Error::format(path, format!("PNG bit depth {bit_depth} does not exist")));
+    }
+    Ok(PngHeader { width: be32(16), height: be32(20), bit_depth, colour })
+}
+
 fn encode(
     path: &Path,
     bytes: &[u8],
@@ -98,7 +168,16 @@ mod tests {
         let g8 = Raster::from_vec(2, 1, vec![0u8, 255]).unwrap();
         write_gray8(dir.join("e.png"), &g8).unwrap();
         assert_eq!(read_gray_normalized(dir.join("e.png")).unwrap().data, vec![0.0, 1.0]);
+        let header = read_png_header(&path).unwrap();
+        assert_eq!(header, PngHeader { width: 3, height: 2, bit_depth: 16, colour: PngColour::Gray });
+        assert_eq!(header.describe(), "16-bit grayscale");
+        let rgb = Raster::filled(5, 4, [1u8, 2, 3]);
+        write_rgb8(dir.join("c.png"), &rgb).unwrap();
+        let header = read_png_header(dir.join("c.png")).unwrap();
+        assert_eq!(header, PngHeader { width: 5, height: 4, bit_depth: 8, colour: PngColour::Rgb });
         std::fs::write(dir.join("bad.png"), b"not a png").unwrap();
+        let msg = read_png_header(dir.join("bad.png")).unwrap_err().to_string();
+        assert!(msg.contains("bad.png") && msg.contains("not a PNG"), "{msg}");
         let msg = read_gray8(dir.join("bad.png")).unwrap_err().to_string();
         assert!(msg.contains("bad.png"), "{msg}");
         let msg = read_gray8(dir.join("missing.png")).unwrap_err().to_string();
