@@ -68,7 +68,7 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
         out("contours.png"),
         &seg.contour_probability().map(|&p| (p * 255.0).round() as u8),
     )?;
-    pileseg::io::write_rgb8(out("overlay.png"), &super::segment::overlay(&view.depth, &mask, Some(click)))?;
+    pileseg::io::write_rgb8(out("overlay.png"), &super::segment::overlay(&view.depth, &mask, &[pileseg::Click::positive(click.0, click.1)]))?;
     pileseg::io::write_gray8(out("mask.png"), &mask.map(|&m| m * 255))?;
     let name = scene.meta.objects.iter().find(|o| o.id == id).map_or("?", |o| o.name.as_str());
     println!(

@@ -12,7 +12,7 @@ mod segment;
 mod stereo;
 mod train;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// One-click segmentation of piled objects from depth maps.
 #[derive(Parser)]
@@ -54,8 +54,9 @@ pub struct Global {
 
 /// Parses the arguments, runs the subcommand, and returns the process exit code.
 pub fn run() -> i32 {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let parsed = Cli::command().try_get_matches().and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
@@ -72,7 +73,10 @@ pub fn run() -> i32 {
         Command::Generate(args) => generate::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
         Command::Train(args) => train::run(&global, args),
-        Command::Segment(args) => segment::run(&global, args),
+        Command::Segment(args) => {
+            let order = matches.subcommand_matches("segment").map(segment::click_order).unwrap_or_default();
+            segment::run(&global, args, &order)
+        }
         Command::Demo(args) => demo::run(&global, args),
         Command::Eval(args) => eval::run(args, &global),
     };
