@@ -126,6 +126,55 @@ impl GeneratorConfig {
                 return Err(Error::invalid(what, format!("{v} must be finite and > 0")));
             }
         }
-        Ok(())
+        check_units(self)
     }
+}
+
+/// Bounds on lengths, angles and physics settings beyond which a value is out of any
+/// bin-picking cell, most likely given in another unit (millimetres for metres, radians
+/// for degrees); the message says so.
+fn check_units(c: &GeneratorConfig) -> Result<()> {
+    let metres = [
+        ("camera_height_m", c.camera_height_m, 20.0),
+        ("baseline_m", c.baseline_m, 2.0),
+        ("bin_inner_m[0]", c.bin_inner_m[0], 10.0),
+        ("bin_inner_m[1]", c.bin_inner_m[1], 10.0),
+        ("bin_wall_height_m", c.bin_wall_height_m, 10.0),
+    ];
+    for (what, v, max) in metres {
+        if v > max {
+            return Err(Error::invalid(
+                what,
+                format!("{v} m is not in (0, {max}]: is this in millimetres? the field is in metres"),
+            ));
+        }
+    }
+    if let Some(v) = c.projector.offset_m.iter().copied().find(|v| v.abs() > 2.0) {
+        return Err(Error::invalid(
+            "projector.offset_m",
+            format!("{v} m is not in [-2, 2]: is this in millimetres? the field is in metres"),
+        ));
+    }
+    for (what, v, max) in
+        [("hfov_deg", c.hfov_deg, 170.0), ("projector.hfov_deg", c.projector.hfov_deg, 179.0)]
+    {
+        if !(v > 1.0 && v < max) {
+            let hint = if v > 0.0 && v <= 1.0 { ": is this in radians? the field is in degrees" } else { "" };
+            return Err(Error::invalid(what, format!("{v}° is not in (1, {max}){hint}")));
+        }
+    }
+    let physics = [
+        ("friction", c.friction, 0.0, 10.0),
+        ("restitution", c.restitution, 0.0, 1.0),
+        ("release_interval_s", c.release_interval_s, 0.0, 60.0),
+    ];
+    for (what, v, lo, hi) in physics {
+        if !(v >= lo && v <= hi) {
+            return Err(Error::invalid(what, format!("{v} is not in [{lo}, {hi}]")));
+        }
+    }
+    if !(c.settle_limit_s > 0.0 && c.settle_limit_s <= 600.0) {
+        return Err(Error::invalid("settle_limit_s", format!("{} s is not in (0, 600]", c.settle_limit_s)));
+    }
+    Ok(())
 }
