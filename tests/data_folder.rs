@@ -42,6 +42,7 @@ fn synthetic_scene(w: usize, h: usize) -> Scene {
         kind: SceneKind::Multi,
         camera_pose: rig.pose.into(),
         objects: vec![object(1), object(2)],
+        setup: None,
     };
     let ramp =
         |k: usize| Raster::from_vec(w, h, (0..w * h).map(|i| ((i * k) % 251) as u8).collect()).unwrap();

@@ -5,7 +5,7 @@
 //! settings give the same bytes whatever the sharding, the thread count or interruptions.
 
 use super::folder::{is_complete, read_scene, scene_dir, write_scene};
-use super::{mix_seed, GeneratorConfig, Scene, SceneGenerator, StageTimes};
+use super::{mix_seed, GeneratorConfig, Scene, SceneGenerator, Setup, StageTimes};
 use crate::io::write_atomic;
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -35,6 +35,11 @@ pub struct DatasetSettings {
     pub sgm: String,
     /// The drop scenario and simulation parameters in force, as text.
     pub simulation: String,
+    /// The setup the scenes' settings are drawn from, with its ranges, when it has any
+    /// ([`Setup::effective`]); `config`, `sgm` and `simulation` are then those of the
+    /// middle of every range, and each `scene.json` holds its scene's own settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub setup: Option<serde_json::Value>,
 }
 
 impl DatasetSettings {
@@ -49,6 +54,7 @@ impl DatasetSettings {
             categories: generator.catalogue.names(),
             sgm: format!("{:?}", generator.sgm),
             simulation: format!("{:?}", generator.scenario),
+            setup: None,
         }
     }
 
@@ -163,9 +169,51 @@ pub fn generate_dataset(
     shard: Shard,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<GenerateReport> {
+    let settings = DatasetSettings::new(generator, seed, scenes);
+    generate_scenes(root, &settings, shard, progress, &|scene_seed| generator.generate(scene_seed))
+}
+
+/// [`generate_dataset`] with the settings of each scene drawn from `setup` with the
+/// scene's seed ([`Setup::draw`]), recorded in its `scene.json`; `dataset.json` records
+/// the setup. A setup without ranges makes exactly the scenes of [`generate_dataset`] with
+/// its settings.
+pub fn generate_dataset_with_setup(
+    root: &Path,
+    setup: &Setup,
+    seed: u64,
+    scenes: u64,
+    shard: Shard,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<GenerateReport> {
+    let nominal = SceneGenerator::new(&setup.nominal()?)?;
+    if !setup.has_ranges() {
+        return generate_dataset(root, &nominal, seed, scenes, shard, progress);
+    }
+    let settings = DatasetSettings {
+        setup: Some(setup.effective().clone()),
+        ..DatasetSettings::new(&nominal, seed, scenes)
+    };
+    generate_scenes(root, &settings, shard, progress, &|scene_seed| {
+        let config = setup.draw(scene_seed)?;
+        let generator = SceneGenerator::with_catalogue(&config, nominal.catalogue.clone())?;
+        let (mut scene, times) = generator.generate(scene_seed)?;
+        scene.meta.setup = Some(config);
+        Ok((scene, times))
+    })
+}
+
+/// The scenes `shard.range(settings.scenes)` of the dataset at `root`, each made by
+/// `make(scene seed)`, skipping complete ones; writes or checks `dataset.json` first.
+fn generate_scenes(
+    root: &Path,
+    settings: &DatasetSettings,
+    shard: Shard,
+    progress: &(dyn Fn(u64, u64) + Sync),
+    make: &(dyn Fn(u64) -> Result<(Scene, StageTimes)> + Sync),
+) -> Result<GenerateReport> {
     std::fs::create_dir_all(root).map_err(|e| Error::io(root, e))?;
-    prepare_root(root, &DatasetSettings::new(generator, seed, scenes))?;
-    let indices: Vec<u64> = shard.range(scenes).collect();
+    prepare_root(root, settings)?;
+    let indices: Vec<u64> = shard.range(settings.scenes).collect();
     let total = indices.len() as u64;
     let report = Mutex::new(GenerateReport::default());
     let done = std::sync::atomic::AtomicU64::new(0);
@@ -175,7 +223,7 @@ pub fn generate_dataset(
             report.lock().expect("no panics while locked").skipped += 1;
         } else {
             remove_leftovers(&dir)?;
-            let (scene, times) = generator.generate(scene_seed(seed, index))?;
+            let (scene, times) = make(scene_seed(settings.seed, index))?;
             write_scene(&dir, &scene)?;
             let mut r = report.lock().expect("no panics while locked");
             r.generated += 1;

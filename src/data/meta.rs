@@ -2,6 +2,7 @@
 //! projector, the depth encoding, the seed, and every object with its pose and
 //! visibility). Keys exactly as `DESIGN.md` lists them, plus a few extras.
 
+use super::GeneratorConfig;
 use crate::geom::{Quat, Transform, Vec3};
 use crate::stereo::{Intrinsics, Projector};
 use serde::{Deserialize, Serialize};
@@ -95,6 +96,10 @@ pub struct SceneMeta {
     pub camera_pose: PoseMeta,
     /// The objects, by increasing `id`.
     pub objects: Vec<ObjectMeta>,
+    /// The complete settings of this scene, when its dataset draws them per scene from a
+    /// setup with ranges; absent otherwise (the settings are `dataset.json`'s `config`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub setup: Option<GeneratorConfig>,
 }
 
 impl SceneMeta {

@@ -1,6 +1,7 @@
 //! Synthetic dataset generation and reading: the object catalogue, one scene (drop →
 //! stereo render → SGM → labels, contours and per-instance visibility), scene folders on
-//! disk, the dataset root, COCO export, preview sheets and click-seed sampling.
+//! disk, the dataset root, setups (the settings of a user's cell, with ranges drawn per
+//! scene), COCO export, preview sheets and click-seed sampling.
 
 pub mod catalogue;
 pub mod coco;
@@ -14,14 +15,16 @@ mod meta;
 pub mod preview;
 pub mod scene;
 pub mod seeds;
+pub mod setup;
 pub mod visibility;
 
 pub use catalogue::{Catalogue, ObjectInstance, ObjectType};
 pub use config::GeneratorConfig;
 pub use contours::contours_from_labels;
-pub use dataset::{generate_dataset, Dataset, DatasetSettings, Shard};
+pub use dataset::{generate_dataset, generate_dataset_with_setup, Dataset, DatasetSettings, Shard};
 pub use depth_code::{decode_depth, encode_depth};
 pub use folder::{read_scene, scene_dir, write_scene, Scene};
 pub use meta::{ObjectMeta, PoseMeta, SceneKind, SceneMeta};
 pub use scene::{mix_seed, SceneGenerator, StageTimes};
+pub use setup::Setup;
 pub use visibility::{GraspRule, Visibility};

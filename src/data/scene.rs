@@ -65,48 +65,24 @@ impl SceneGenerator {
     pub fn new(config: &GeneratorConfig) -> Result<SceneGenerator> {
         config.validate()?;
         let catalogue = Catalogue::new(config.mesh_dir.as_deref())?;
-        let intrinsics = Intrinsics::from_hfov(config.width, config.height, config.hfov_deg)?;
-        let mut rig = StereoRig::looking_down_at(
-            intrinsics,
-            config.baseline_m,
-            Vec3::new(0.0, 0.0, config.camera_height_m),
-        );
-        rig.projector = config.projector;
-        rig.validate()?;
-        let bin_spec = BinSpec {
-            inner_x: config.bin_inner_m[0],
-            inner_y: config.bin_inner_m[1],
-            wall_height: config.bin_wall_height_m,
-            ..BinSpec::default()
-        };
-        let bin = BinGeometry {
-            inner_size_m: config.bin_inner_m,
-            wall_height_m: bin_spec.wall_height,
-            wall_thickness_m: bin_spec.wall_thickness,
-            floor_thickness_m: bin_spec.floor_thickness,
-            ..BinGeometry::default()
-        };
-        let scenario = DropScenario {
-            bin: bin_spec,
-            release_interval: config.release_interval_s,
-            settle_limit: config.settle_limit_s,
-            ..DropScenario::default()
-        };
-        // Disparities from the ground under the bin (plus margin) up to 0.4 m above the floor.
-        let far = config.camera_height_m + bin.floor_thickness_m + 0.1;
-        let near = (config.camera_height_m - 0.4).max(0.1);
-        let d_min = rig.disparity_from_depth(far).floor().max(0.0) as i32;
-        let d_max = rig.disparity_from_depth(near).ceil() as usize;
-        let num_disp = (d_max.saturating_sub(d_min as usize) + 1).div_ceil(16).max(1) * 16;
-        let paths = match config.sgm_paths {
-            4 => Paths::Four,
-            16 => Paths::Sixteen,
-            _ => Paths::Eight,
-        };
-        let sgm = SgmParams { paths, ..SgmParams::with_range(d_min, num_disp) };
-        sgm.validate()?;
+        SceneGenerator::with_catalogue(config, catalogue)
+    }
+
+    /// Like [`SceneGenerator::new`] with a catalogue already built (from the same
+    /// `mesh_dir`), for generating many scenes of different settings without reloading
+    /// the meshes.
+    pub fn with_catalogue(config: &GeneratorConfig, catalogue: Catalogue) -> Result<SceneGenerator> {
+        let Parts { rig, scenario, sgm, bin } = parts(config)?;
         let pattern = Arc::new(DotPattern::new(&rig.projector)?);
         Ok(SceneGenerator { config: config.clone(), catalogue, rig, scenario, sgm, bin, pattern })
+    }
+
+    /// Errors naming the first setting of `config` that a generator cannot be built from
+    /// (out of its domain, or a rig, renderer or matcher it implies that is not valid),
+    /// without building the catalogue or the dot pattern.
+    pub fn check(config: &GeneratorConfig) -> Result<()> {
+        config.render.validate()?;
+        parts(config).map(|_| ())
     }
 
     /// Draws the objects of the scene of `seed`: their count, types and instances.
@@ -216,6 +192,7 @@ impl SceneGenerator {
                     inside_bin: body.inside_bin,
                 })
                 .collect(),
+            setup: None,
         };
         let scene = Scene {
             meta,
@@ -229,4 +206,58 @@ impl SceneGenerator {
         };
         Ok((scene, times))
     }
+}
+
+/// What [`SceneGenerator`] derives from its settings besides the catalogue and the pattern.
+struct Parts {
+    rig: StereoRig,
+    scenario: DropScenario,
+    sgm: SgmParams,
+    bin: BinGeometry,
+}
+
+/// Validates `config` and derives the rig, the drop scenario, the matcher and the bin.
+fn parts(config: &GeneratorConfig) -> Result<Parts> {
+    config.validate()?;
+    let intrinsics = Intrinsics::from_hfov(config.width, config.height, config.hfov_deg)?;
+    let mut rig = StereoRig::looking_down_at(
+        intrinsics,
+        config.baseline_m,
+        Vec3::new(0.0, 0.0, config.camera_height_m),
+    );
+    rig.projector = config.projector;
+    rig.validate()?;
+    let bin_spec = BinSpec {
+        inner_x: config.bin_inner_m[0],
+        inner_y: config.bin_inner_m[1],
+        wall_height: config.bin_wall_height_m,
+        ..BinSpec::default()
+    };
+    let bin = BinGeometry {
+        inner_size_m: config.bin_inner_m,
+        wall_height_m: bin_spec.wall_height,
+        wall_thickness_m: bin_spec.wall_thickness,
+        floor_thickness_m: bin_spec.floor_thickness,
+        ..BinGeometry::default()
+    };
+    let scenario = DropScenario {
+        bin: bin_spec,
+        release_interval: config.release_interval_s,
+        settle_limit: config.settle_limit_s,
+        ..DropScenario::default()
+    };
+    // Disparities from the ground under the bin (plus margin) up to 0.4 m above the floor.
+    let far = config.camera_height_m + bin.floor_thickness_m + 0.1;
+    let near = (config.camera_height_m - 0.4).max(0.1);
+    let d_min = rig.disparity_from_depth(far).floor().max(0.0) as i32;
+    let d_max = rig.disparity_from_depth(near).ceil() as usize;
+    let num_disp = (d_max.saturating_sub(d_min as usize) + 1).div_ceil(16).max(1) * 16;
+    let paths = match config.sgm_paths {
+        4 => Paths::Four,
+        16 => Paths::Sixteen,
+        _ => Paths::Eight,
+    };
+    let sgm = SgmParams { paths, ..SgmParams::with_range(d_min, num_disp) };
+    sgm.validate()?;
+    Ok(Parts { rig, scenario, sgm, bin })
 }
