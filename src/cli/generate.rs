@@ -5,10 +5,55 @@ use super::Global;
 use pileseg::data::coco::{write_coco, RleFormat};
 use pileseg::data::preview::write_preview;
 use pileseg::data::{
-    generate_dataset, scene_dir, Dataset, GeneratorConfig, SceneGenerator, SceneKind, Shard,
+    generate_dataset, generate_dataset_with_setup, scene_dir, Dataset, GeneratorConfig, SceneGenerator,
+    SceneKind, Setup, Shard,
 };
 use pileseg::{Error, Result};
+use serde_json::{json, Map, Value};
 use std::path::PathBuf;
+
+/// Where the scenes' settings come from.
+enum Source {
+    /// The options alone: one generator for every scene.
+    Options(SceneGenerator),
+    /// A setup file with the options laid over it.
+    Setup(Setup),
+}
+
+/// The settings of the options alone (no setup file): the defaults at the image size.
+fn config_from_options(args: &GenerateArgs) -> Result<GeneratorConfig> {
+    let kind: SceneKind = args.kind.as_deref().unwrap_or("multi").parse()?;
+    let mut config = GeneratorConfig {
+        kind,
+        mesh_dir: args.mesh_dir.clone(),
+        ..GeneratorConfig::with_size(args.width.unwrap_or(640), args.height.unwrap_or(480))
+    };
+    if let Some(n) = args.objects {
+        config.objects = [n, n];
+    }
+    Ok(config)
+}
+
+/// The options given explicitly, as setup fields laid over the setup file.
+fn overrides(args: &GenerateArgs) -> Value {
+    let mut fields = Map::new();
+    if let Some(kind) = &args.kind {
+        fields.insert("kind".into(), json!(kind));
+    }
+    if let Some(width) = args.width {
+        fields.insert("width".into(), json!(width));
+    }
+    if let Some(height) = args.height {
+        fields.insert("height".into(), json!(height));
+    }
+    if let Some(n) = args.objects {
+        fields.insert("objects".into(), json!([n, n]));
+    }
+    if let Some(dir) = &args.mesh_dir {
+        fields.insert("mesh_dir".into(), json!(dir));
+    }
+    Value::Object(fields)
+}
 
 /// Arguments of `pileseg generate`.
 #[derive(clap::Args)]
@@ -22,21 +67,25 @@ pub struct GenerateArgs {
     /// Dataset seed: scene i is made from a seed derived from it and i.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// multi (many types per scene) or mono (one type per scene).
-    #[arg(long, default_value = "multi", value_parser = ["multi", "mono"])]
-    kind: String,
-    /// Image width, pixels.
-    #[arg(long, default_value_t = 640)]
-    width: usize,
-    /// Image height, pixels.
-    #[arg(long, default_value_t = 480)]
-    height: usize,
+    /// multi (many types per scene) or mono (one type per scene) [default: multi].
+    #[arg(long, value_parser = ["multi", "mono"])]
+    kind: Option<String>,
+    /// Image width, pixels [default: 640].
+    #[arg(long)]
+    width: Option<usize>,
+    /// Image height, pixels [default: 480].
+    #[arg(long)]
+    height: Option<usize>,
     /// Objects per scene (default: uniform in 10..=30).
     #[arg(long)]
     objects: Option<usize>,
     /// Folder of OBJ/STL/PLY meshes added to the catalogue.
     #[arg(long)]
     mesh_dir: Option<PathBuf>,
+    /// Setup file: generator settings over the defaults, numbers may be [lo, hi] ranges
+    /// drawn per scene (see `pileseg setup --print`); the options above override it.
+    #[arg(long, value_name = "FILE")]
+    setup: Option<PathBuf>,
     /// Generate only shard I of N (0-based), a contiguous range of scene indices.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
@@ -49,20 +98,15 @@ pub struct GenerateArgs {
 }
 
 pub fn run(args: &GenerateArgs, global: &Global) -> Result<()> {
-    let kind: SceneKind = args.kind.parse()?;
     let shard: Shard = match &args.shard {
         Some(s) => s.parse()?,
         None => Shard::ALL,
     };
-    let mut config = GeneratorConfig {
-        kind,
-        mesh_dir: args.mesh_dir.clone(),
-        ..GeneratorConfig::with_size(args.width, args.height)
+    // Settings first, so that a bad option or setup file fails before any progress bar.
+    let source = match &args.setup {
+        None => Source::Options(SceneGenerator::new(&config_from_options(args)?)?),
+        Some(path) => Source::Setup(Setup::from_file(path)?.with(&overrides(args))?),
     };
-    if let Some(n) = args.objects {
-        config.objects = [n, n];
-    }
-    let generator = SceneGenerator::new(&config)?;
     let range = shard.range(args.scenes);
     let bar = if global.quiet {
         indicatif::ProgressBar::hidden()
@@ -77,9 +121,12 @@ pub fn run(args: &GenerateArgs, global: &Global) -> Result<()> {
         bar
     };
     let started = std::time::Instant::now();
-    let report = generate_dataset(&args.out, &generator, args.seed, args.scenes, shard, &|done, _| {
-        bar.set_position(done)
-    })?;
+    let progress = |done, _| bar.set_position(done);
+    let (out, seed, scenes) = (&args.out, args.seed, args.scenes);
+    let report = match &source {
+        Source::Options(generator) => generate_dataset(out, generator, seed, scenes, shard, &progress)?,
+        Source::Setup(setup) => generate_dataset_with_setup(out, setup, seed, scenes, shard, &progress)?,
+    };
     bar.finish_and_clear();
     if args.preview {
         for index in range.clone() {

@@ -9,6 +9,7 @@ mod eval_model;
 mod generate;
 mod info;
 mod segment;
+mod setup;
 mod stereo;
 mod train;
 
@@ -34,6 +35,8 @@ enum Command {
     Info,
     /// Generate a synthetic dataset of piles: scene folders and dataset.json.
     Generate(generate::GenerateArgs),
+    /// Print the effective generator setup (defaults merged with a setup file) as JSON.
+    Setup(setup::SetupArgs),
     /// Match a rectified stereo pair (semi-global matching) into a PFM disparity map.
     Stereo(stereo::StereoArgs),
     /// Train FCN-DOL on a dataset (phase contours, dual or mask).
@@ -70,6 +73,7 @@ pub fn run() -> i32 {
     let result = match cli.command {
         Command::Info => info::run(&global),
         Command::Generate(args) => generate::run(&args, &global),
+        Command::Setup(args) => setup::run(&args, &global),
         Command::Stereo(args) => stereo::run(&args, &global),
         Command::Train(args) => train::run(&global, args),
         Command::Segment(args) => segment::run(&global, args),
