@@ -3,11 +3,14 @@
 //! `model/segment_640x480` (one click on a depth map of that size, buffers warm, the mask
 //! cut included; at 640×480 the default samples four sub-pixel phases, `model::Phases`),
 //! `model/segment_640x480_phases1` (`--phases 1`) and `model/segment_320x240_views4`
-//! (`--views 4`).
+//! (`--views 4`), and `model/segment_320x240_clicks3`: a third click (two positive, one
+//! negative) with the previous mask, through `Segmenter::segment_query` (a model of the
+//! shipped architecture with corrective-click inputs if the shipped one has none).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pileseg::model::synthetic::box_pile;
-use pileseg::model::{FcnDol, Phases, Segmenter};
+use pileseg::model::{ClickEncoding, FcnDol, Phases, Query, Segmenter};
+use pileseg::Click;
 
 fn bench_segment(c: &mut Criterion) {
     let mut group = c.benchmark_group("model");
@@ -28,6 +31,21 @@ fn bench_segment(c: &mut Criterion) {
             seg.set_phases(Phases::One);
             group.bench_function(format!("segment_{w}x{h}_phases1"), |b| {
                 b.iter(|| seg.segment_into(&depth, click, &mut mask).expect("valid click"));
+            });
+        }
+        if w == 320 {
+            let corrective = match model.config().click {
+                ClickEncoding::Clicks => model.clone(),
+                _ => FcnDol::with_clicks(&model, 0.0).expect("a disk model"),
+            };
+            let mut seg = Segmenter::new(corrective);
+            let first = [Click::positive(click.0, click.1)];
+            let prev = seg.segment_query(&Query::new(&depth, &first)).expect("valid click").mask.clone();
+            let clicks = [first[0], Click::negative(click.0 - 20, click.1), Click::positive(click.0 + 6, click.1 + 4)];
+            let query = Query::new(&depth, &clicks).with_prev_mask(Some(&prev));
+            seg.segment_query(&query).expect("valid clicks");
+            group.bench_function(format!("segment_{w}x{h}_clicks3"), |b| {
+                b.iter(|| seg.segment_query(&query).expect("valid clicks").mask.data.len());
             });
         }
         if w == 320 {

@@ -51,6 +51,9 @@ pub struct TrainArgs {
     /// Samples per step.
     #[arg(long, default_value_t = 4)]
     batch: usize,
+    /// Clicks per graspable instance per epoch (the paper: 2).
+    #[arg(long, default_value_t = 2)]
+    seeds_per_instance: usize,
     /// Seed of initialisation, order, clicks and augmentation.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -198,6 +201,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
             checkpoint: Some(checkpoint.clone()),
             lr_schedule: args.lr_schedule,
             boundary_weight: args.boundary_weight,
+            seeds_per_instance: args.seeds_per_instance,
             ..TrainOptions::default()
         };
         Trainer::new(model, options)?
