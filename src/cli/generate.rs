@@ -15,7 +15,7 @@ use std::path::PathBuf;
 /// Where the scenes' settings come from.
 enum Source {
     /// The options alone: one generator for every scene.
-    Options(SceneGenerator),
+    Options(Box<SceneGenerator>),
     /// A setup file with the options laid over it.
     Setup(Setup),
 }
@@ -104,7 +104,7 @@ pub fn run(args: &GenerateArgs, global: &Global) -> Result<()> {
     };
     // Settings first, so that a bad option or setup file fails before any progress bar.
     let source = match &args.setup {
-        None => Source::Options(SceneGenerator::new(&config_from_options(args)?)?),
+        None => Source::Options(Box::new(SceneGenerator::new(&config_from_options(args)?)?)),
         Some(path) => Source::Setup(Setup::from_file(path)?.with(&overrides(args))?),
     };
     let range = shard.range(args.scenes);

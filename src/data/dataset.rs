@@ -3,6 +3,7 @@
 //! `scene.json`, are skipped; half-written ones are redone), shardable by index range, and
 //! deterministic: scene `i` is made from the seed `mix_seed(dataset seed, i)`, so the same
 //! settings give the same bytes whatever the sharding, the thread count or interruptions.
+//! With a [`Setup`] that has ranges, each scene's settings are drawn from its seed.
 
 use super::folder::{is_complete, read_scene, scene_dir, write_scene};
 use super::{mix_seed, GeneratorConfig, Scene, SceneGenerator, Setup, StageTimes};

@@ -7,7 +7,7 @@
 //! (integers in `[lo, hi]`, floats in `[lo, hi)`); in an array field such as
 //! `bin_inner_m` each element may be a range (`objects: [lo, hi]` stays the object-count
 //! range). Booleans, strings and enums cannot be ranges. Fields derived from others
-//! (the projector's pattern size, offset and field of view, see [`derive`]) follow their
+//! (the projector's pattern size, offset and field of view, see [`derived`]) follow their
 //! sources unless given; one that follows a range shows as `"auto"`.
 //!
 //! ```
@@ -20,7 +20,7 @@
 //! # Ok::<(), pileseg::Error>(())
 //! ```
 
-pub mod derive;
+pub mod derived;
 mod draw;
 mod print;
 mod tree;
@@ -160,10 +160,13 @@ fn build(base: &Value, given: &Value) -> std::result::Result<Value, FieldError> 
         let alone = nested(&path, tree::get(given, &path).cloned().unwrap_or(Value::Null));
         let single = merged(base, &alone)?;
         if let Err((pick, e)) = check_ends(base, &single) {
-            return Err(FieldError::new(
-                &path,
-                message(&path, pick, &e, !range_paths(base, &single).is_empty()),
-            ));
+            let (field, msg) = pinpoint(&path, &e);
+            let msg = if range_paths(base, &single).is_empty() {
+                msg
+            } else {
+                format!("{} of the range: {msg}", end_name(pick))
+            };
+            return Err(FieldError::new(&field, msg));
         }
     }
     let at =
@@ -173,9 +176,9 @@ fn build(base: &Value, given: &Value) -> std::result::Result<Value, FieldError> 
 
 /// `given` merged onto `base` with its derived fields marked and resolved.
 fn merged(base: &Value, given: &Value) -> std::result::Result<Value, FieldError> {
-    let mut tree = merge(base, given, "", &derive::is_derived)?;
-    derive::mark(&mut tree, given);
-    derive::resolve(&mut tree);
+    let mut tree = merge(base, given, "", &derived::is_derived)?;
+    derived::mark(&mut tree, given);
+    derived::resolve(&mut tree);
     Ok(tree)
 }
 
@@ -196,26 +199,29 @@ fn check_ends(base: &Value, tree: &Value) -> std::result::Result<(), (Pick, Erro
 /// The settings with every range picked and derived fields following, checked.
 fn concrete(base: &Value, tree: &Value, how: Pick) -> Result<GeneratorConfig> {
     let mut picked = pick(base, tree, how);
-    derive::resolve(&mut picked);
+    derived::resolve(&mut picked);
     let config: GeneratorConfig =
         serde_json::from_value(picked).map_err(|e| Error::invalid("settings", e.to_string()))?;
     SceneGenerator::check(&config)?;
     Ok(config)
 }
 
-/// The error of a field that fails alone, without repeating its name.
-fn message(path: &str, pick: Pick, e: &Error, ranged: bool) -> String {
+/// The field and message of the error `e` of the field at `path` checked alone: the
+/// check's own name for it when that is `path` or inside it (`bin_inner_m[0]`), so the
+/// name is not repeated.
+fn pinpoint(path: &str, e: &Error) -> (String, String) {
     let text = e.to_string();
-    let text = [format!("invalid {path}: "), "invalid settings: ".to_string()]
-        .iter()
-        .find_map(|prefix| text.strip_prefix(prefix.as_str()))
-        .map(str::to_string)
-        .unwrap_or_else(|| text.clone());
-    if ranged {
-        format!("{} of the range: {text}", end_name(pick))
-    } else {
-        text
+    if let Some((what, msg)) = text.strip_prefix("invalid ").and_then(|rest| rest.split_once(": ")) {
+        let inside =
+            what == path || what.starts_with(&format!("{path}[")) || what.starts_with(&format!("{path}."));
+        if inside {
+            return (what.to_string(), msg.to_string());
+        }
+        if what == "settings" {
+            return (path.to_string(), msg.to_string());
+        }
     }
+    (path.to_string(), text)
 }
 
 fn end_name(pick: Pick) -> &'static str {

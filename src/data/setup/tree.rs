@@ -5,7 +5,7 @@
 
 use serde_json::{Map, Number, Value};
 
-/// The value of a derived field that follows its sources (see [`super::derive`]).
+/// The value of a derived field that follows its sources (see [`super::derived`]).
 pub const AUTO: &str = "auto";
 
 /// What is wrong with one field of a setup, by its JSON path (`render.read_noise_dn`,
