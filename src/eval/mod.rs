@@ -16,6 +16,7 @@ mod hungarian;
 mod instances;
 mod labels;
 mod matching;
+pub mod noc;
 mod report;
 mod summary;
 mod thinning;
@@ -32,6 +33,10 @@ pub use instances::{
 };
 pub use labels::{boundaries, contours_from_labels, gt_contours, mask_boundary};
 pub use matching::{correspond_pixels, correspond_with, tolerance_px, Correspondence, Neighbourhood};
+pub use noc::{
+    first_click, next_click, run_sample, summarize as summarize_noc, NocOptions, NocSummary, SampleTrace,
+    StopReason,
+};
 pub use report::{write_json, ContourImageReport, ContourReport, InstanceImageReport, InstanceReport};
 pub use summary::{f_measure, summarize_contours, ContourSummary, Ods, Prf};
 pub use thinning::thin;
