@@ -3,6 +3,8 @@
 use super::Global;
 use clap::Args;
 use indicatif::ProgressBar;
+use pileseg::eval::noc::{summarize, NocOptions};
+use pileseg::model::noc_eval::noc_scene;
 use pileseg::model::{Evaluation, FcnDol, Phases, SeedProtocol, Segmenter, TrainScene};
 use pileseg::{Error, Result};
 use std::path::PathBuf;
@@ -33,6 +35,23 @@ pub struct EvalModelArgs {
     /// the input is at least 1.5x the working size along both axes), 1 or 4.
     #[arg(long, default_value = "auto")]
     phases: Phases,
+    /// single (one click per instance, the seeds above) or noc (also simulate an
+    /// operator's corrective clicks: "noc" in the report).
+    #[arg(long, default_value = "single", value_parser = ["single", "noc"])]
+    protocol: String,
+    /// The NoC protocol's most clicks per instance.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100))]
+    max_clicks: u64,
+    /// The NoC protocol's target IoU (a sample stops once it is reached).
+    #[arg(long, default_value_t = 0.90)]
+    target_iou: f64,
+    /// Realistic clicks: each NoC click displaced at random by up to this many pixels
+    /// (seeded by --seed; 0: the exact protocol).
+    #[arg(long, default_value_t = 0.0)]
+    jitter_px: f64,
+    /// Seed of the realistic clicks' displacements.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
     /// The report.
     #[arg(long)]
     json: PathBuf,
@@ -49,16 +68,32 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     seg.set_threshold(args.threshold)?;
     seg.set_views(args.views)?;
     seg.set_phases(args.phases);
+    let noc = NocOptions {
+        max_clicks: args.max_clicks as usize,
+        target_iou: args.target_iou,
+        jitter_px: args.jitter_px,
+        seed: args.seed,
+    };
+    noc.validate()?;
     let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
     let mut evaluation = Evaluation::default();
+    let mut traces = Vec::new();
     for dir in &dirs {
         let scene = TrainScene::at_input_size(&pileseg::data::read_scene(dir)?);
         evaluation.add_scene(&mut seg, &scene, args.seeds)?;
+        if args.protocol == "noc" {
+            let first = traces.len() as u64;
+            traces.extend(noc_scene(&mut seg, &scene, &noc, first)?);
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
     let report = evaluation.finish()?;
-    pileseg::eval::write_json(&args.json, &report)?;
-    println!("{}", serde_json::to_string(&report).expect("report serializes"));
+    let mut json = serde_json::to_value(&report).expect("report serializes");
+    if args.protocol == "noc" {
+        json["noc"] = serde_json::to_value(summarize(&traces, &noc)).expect("summary serializes");
+    }
+    pileseg::eval::write_json(&args.json, &json)?;
+    println!("{json}");
     Ok(())
 }

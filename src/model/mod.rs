@@ -10,6 +10,7 @@ pub mod encode;
 pub mod evaluate;
 mod fcn_dol;
 mod net;
+pub mod noc_eval;
 pub mod phases;
 pub mod samples;
 mod segment;
