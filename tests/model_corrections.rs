@@ -91,3 +91,69 @@ fn a_metric_model_scales_with_the_camera() {
     seg.set_camera(Some(Intrinsics::centred(320, 240, 400.0))).unwrap();
     assert!(seg.segment_query(&Query::new(&depth, &[Click::positive(20, 100)])).is_err());
 }
+
+/// A tiny corrective-click model trained here on box piles with simulated corrections:
+/// on held-out piles, given a wrong previous mask that spills onto a neighbour, a negative
+/// click on the neighbour removes most of the spill, and the clicked box stays.
+#[test]
+fn a_trained_model_honours_negative_clicks() {
+    use pileseg::model::synthetic::box_piles;
+    use pileseg::model::{LrScheduleKind, TrainOptions, Trainer};
+    let config = FcnDolConfig { click: ClickEncoding::Clicks, ..FcnDolConfig::tiny() };
+    let train = box_piles(32, 100, &config).unwrap();
+    let options = TrainOptions {
+        epochs: 8,
+        lr: 3e-3,
+        lr_schedule: LrScheduleKind::Cosine,
+        lambda_contour: 1.0,
+        lambda_mask: 4.0,
+        seed: 4,
+        checkpoint_every: 0,
+        ..TrainOptions::default()
+    };
+    let mut trainer = Trainer::new(FcnDol::new(&config, 8).unwrap(), options).unwrap();
+    trainer.run(&train, &[], &mut |_| {}).unwrap();
+    let mut seg = Segmenter::new(trainer.model);
+    let (mut spill_before, mut spill_after, mut kept, mut pairs) = (0usize, 0usize, 0.0f64, 0usize);
+    for s in 0..12 {
+        let (depth, labels, graspable) = box_pile(64, 48, 6, 900 + s);
+        let mask_of = |id: u16| labels.map(|&l| u8::from(l == id));
+        for &a in &graspable {
+            // The neighbour: the graspable box with the longest shared border.
+            let (w, h) = (64, 48);
+            let mut touching = std::collections::HashMap::new();
+            for y in 0..h {
+                for x in 0..w - 1 {
+                    let (l, r) = (*labels.get(x, y), *labels.get(x + 1, y));
+                    if (l == a) != (r == a) && l != 0 && r != 0 {
+                        *touching.entry(if l == a { r } else { l }).or_insert(0) += 1;
+                    }
+                }
+            }
+            let Some((&b, _)) = touching.iter().filter(|(b, _)| graspable.contains(b)).max_by_key(|&(b, n)| (*n, *b))
+            else {
+                continue;
+            };
+            let (ma, mb) = (mask_of(a), mask_of(b));
+            let most_interior = |m: &Raster<u8>| {
+                let p = pileseg::data::seeds::most_interior_pixel(m)?;
+                pileseg::model::encode::is_valid_depth(*depth.get(p.0, p.1)).then_some(p)
+            };
+            let (Some(pa), Some(pb)) = (most_interior(&ma), most_interior(&mb)) else { continue };
+            let wrong = Raster::from_vec(w, h, ma.data.iter().zip(&mb.data).map(|(&x, &y)| x | y).collect()).unwrap();
+            let clicks = [Click::positive(pa.0, pa.1)];
+            let before = seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&wrong))).unwrap().mask.clone();
+            let fixed = [clicks[0], Click::negative(pb.0, pb.1)];
+            let after = seg.segment_query(&Query::new(&depth, &fixed).with_prev_mask(Some(&wrong))).unwrap().mask.clone();
+            let overlap = |m: &Raster<u8>, g: &Raster<u8>| m.data.iter().zip(&g.data).filter(|&(&x, &y)| x != 0 && y != 0).count();
+            spill_before += overlap(&before, &mb);
+            spill_after += overlap(&after, &mb);
+            kept += pileseg::model::iou(&after, &ma);
+            pairs += 1;
+        }
+    }
+    assert!(pairs >= 10, "{pairs} pairs");
+    eprintln!("spill {spill_before} -> {spill_after}, IoU with the clicked box {}", kept / pairs as f64);
+    assert!(spill_before > 0 && 2 * spill_after < spill_before, "spill {spill_before} -> {spill_after}");
+    assert!(kept / pairs as f64 > 0.5, "IoU with the clicked box {}", kept / pairs as f64);
+}
