@@ -19,7 +19,7 @@ pub use hull::convex_hull;
 pub use mass::{mesh_mass_properties, parallel_axis, MassProperties};
 pub use mat3::Mat3;
 pub use mesh::TriMesh;
-pub use mesh_io::{load_mesh, MeshFile, MeshPart};
+pub use mesh_io::{format_obj, load_mesh, MeshFile, MeshPart};
 pub use primitives::{capsule, cuboid, cylinder, ellipsoid, icosphere, uv_sphere};
 pub use quat::Quat;
 pub use topology::{euler_characteristic, is_closed_manifold};

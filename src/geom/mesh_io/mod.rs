@@ -1,7 +1,8 @@
 //! Mesh import: Wavefront OBJ, binary and ASCII STL, PLY (ASCII and binary, either byte
-//! order). The parsers are hand-written (each is small) and report every problem as an
-//! [`Error::Format`](crate::Error::Format) naming the file and, for text, the 1-based
-//! line; binary errors give the byte offset in the message.
+//! order), and OBJ export of named parts ([`format_obj`]). The parsers are hand-written
+//! (each is small) and report every problem as an [`Error::Format`](crate::Error::Format)
+//! naming the file and, for text, the 1-based line; binary errors give the byte offset
+//! in the message.
 //!
 //! Polygons are triangulated as fans from their first corner (exact for convex
 //! polygons, which is what exporters write). OBJ groups (`g`) and objects (`o`) are kept
@@ -12,7 +13,7 @@ mod obj;
 mod ply;
 mod stl;
 
-pub use obj::parse_obj;
+pub use obj::{format_obj, parse_obj};
 pub use ply::parse_ply;
 pub use stl::parse_stl;
 

@@ -1,7 +1,7 @@
 //! Wavefront OBJ: `v` positions, `f` polygons (`i`, `i/t`, `i//n`, `i/t/n`, negative
 //! indices relative to the vertices read so far), `g` and `o` starting named parts.
 //! Texture coordinates, normals, materials and smoothing groups are ignored; a trailing
-//! `\` continues a line.
+//! `\` continues a line. [`format_obj`] writes named parts back as text.
 
 use super::{compact, parse_xyz, push_fan, MeshFile, MeshPart};
 use crate::geom::{TriMesh, Vec3};
@@ -81,6 +81,28 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<MeshFile> {
     Ok(MeshFile { mesh: TriMesh::new(vertices, triangles), parts })
 }
 
+/// OBJ text for named parts: per part a `g` line, its vertices and its triangles (with
+/// 1-based indices into the file's vertex list). Coordinates are written in Rust's shortest
+/// round-trip form, so [`parse_obj`] gives back the same vertices bit for bit.
+pub fn format_obj(parts: &[(&str, &TriMesh)]) -> String {
+    use std::fmt::Write;
+    let mut text = String::new();
+    let mut base = 1u64;
+    for (name, mesh) in parts {
+        // Writing to a String cannot fail.
+        let _ = writeln!(text, "g {name}");
+        for v in &mesh.vertices {
+            let _ = writeln!(text, "v {} {} {}", v.x, v.y, v.z);
+        }
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|i| base + u64::from(i));
+            let _ = writeln!(text, "f {a} {b} {c}");
+        }
+        base += mesh.vertices.len() as u64;
+    }
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,5 +139,31 @@ mod tests {
         let e = parse("v 0 0 0\nf 0 1 1\n").unwrap_err().to_string();
         assert!(e.starts_with("t.obj:2: face index 0"), "{e}");
         assert!(parse("v 0 0 0\n").unwrap_err().to_string().contains("no faces"));
+    }
+
+    #[test]
+    fn written_parts_read_back_exactly() {
+        let tetra = TriMesh::new(
+            vec![
+                Vec3::ZERO,
+                Vec3::new(0.1, 0.0, 0.0),
+                Vec3::new(0.0, 1.0 / 3.0, 0.0),
+                Vec3::new(0.0, 0.0, -2e-7),
+            ],
+            // Vertices first used in order, as the reader numbers a part's vertices.
+            vec![[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]],
+        );
+        let moved = TriMesh::new(
+            tetra.vertices.iter().map(|&v| v + Vec3::splat(0.7)).collect(),
+            tetra.triangles.clone(),
+        );
+        let text = format_obj(&[("a", &tetra), ("part b", &moved)]);
+        let back = parse(&text).unwrap();
+        assert_eq!(back.parts.len(), 2);
+        assert_eq!((back.parts[0].name.as_str(), &back.parts[0].mesh), ("a", &tetra));
+        assert_eq!((back.parts[1].name.as_str(), &back.parts[1].mesh), ("part b", &moved));
+        let mut whole = tetra.clone();
+        whole.append(&moved);
+        assert_eq!(back.mesh, whole);
     }
 }
