@@ -1,16 +1,20 @@
 //! The object catalogue: the types of household waste that scenes are made of, each a
 //! render mesh, a collision shape, scaling ranges and an albedo range. Procedural types
-//! are built in code ([`procedural`]); user meshes come from a folder ([`user`]).
+//! are built in code ([`procedural`]); user meshes come from a folder ([`user`]); random
+//! objects (hulls, superquadrics, compounds, thin objects) are drawn per drop
+//! ([`random`]).
 //!
 //! An [`ObjectType`] is a template in its local frame (metres, z up); an instance draws
 //! a per-axis scale and an albedo from it ([`ObjectType::instantiate`]).
 
 mod lathe;
 mod procedural;
+pub mod random;
 mod user;
 
 pub use lathe::revolve;
 pub use procedural::procedural_types;
+pub use random::{RandomFamily, RandomShape, RANDOM_SHAPE_NAMES};
 pub use user::load_mesh_dir;
 
 use crate::geom::{TriMesh, Vec3};
@@ -68,7 +72,8 @@ pub struct ObjectType {
 /// One object of a scene before it is dropped: a type, scaled, with its albedo.
 #[derive(Clone, Debug)]
 pub struct ObjectInstance {
-    /// Index of the type in the catalogue.
+    /// Index of the type among the generator's categories (the catalogue's types, then
+    /// [`RANDOM_SHAPE_NAMES`] when random objects are drawn).
     pub type_index: usize,
     /// The type's name.
     pub name: String,
