@@ -37,6 +37,10 @@ pub struct GenerateArgs {
     /// Folder of OBJ/STL/PLY meshes added to the catalogue.
     #[arg(long)]
     mesh_dir: Option<PathBuf>,
+    /// Fraction in [0, 1] of the drops that are random objects (convex hulls,
+    /// superquadrics, compounds, plates, sheets, sticks, discs) instead of catalogue types.
+    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    random_shapes: f64,
     /// Generate only shard I of N (0-based), a contiguous range of scene indices.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
@@ -57,6 +61,7 @@ pub fn run(args: &GenerateArgs, global: &Global) -> Result<()> {
     let mut config = GeneratorConfig {
         kind,
         mesh_dir: args.mesh_dir.clone(),
+        random_shapes: args.random_shapes,
         ..GeneratorConfig::with_size(args.width, args.height)
     };
     if let Some(n) = args.objects {

@@ -26,6 +26,12 @@ pub struct GeneratorConfig {
     pub objects: [usize; 2],
     /// Folder of user meshes added to the catalogue, if any.
     pub mesh_dir: Option<PathBuf>,
+    /// Fraction in [0, 1] of the drops drawn from the random families (hulls,
+    /// superquadrics, compounds, thin objects) instead of the catalogue; in mono scenes,
+    /// the fraction of scenes made of one random object. 0 (absent from `dataset.json`)
+    /// draws from the catalogue only.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub random_shapes: f64,
     /// Millimetres per depth code in `depth.png` and `depth_gt.png`.
     pub depth_scale_mm: f64,
     /// When an instance counts as graspable.
@@ -66,6 +72,7 @@ impl Default for GeneratorConfig {
             kind: SceneKind::Multi,
             objects: [10, 30],
             mesh_dir: None,
+            random_shapes: 0.0,
             depth_scale_mm: 0.1,
             grasp: GraspRule::default(),
             bin_inner_m: [0.5, 0.4],
@@ -104,6 +111,9 @@ impl GeneratorConfig {
         if lo == 0 || lo > hi || hi > 500 {
             return Err(Error::invalid("objects", format!("[{lo}, {hi}] is not a range within 1..=500")));
         }
+        if !(0.0..=1.0).contains(&self.random_shapes) {
+            return Err(Error::invalid("random_shapes", format!("{} is not in [0, 1]", self.random_shapes)));
+        }
         if !(self.depth_scale_mm > 0.0 && self.depth_scale_mm.is_finite()) {
             return Err(Error::invalid("depth_scale_mm", format!("{} must be > 0", self.depth_scale_mm)));
         }
@@ -128,4 +138,9 @@ impl GeneratorConfig {
         }
         Ok(())
     }
+}
+
+/// Whether a setting is 0 (left out of `dataset.json`, where it is the default).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }

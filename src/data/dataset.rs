@@ -46,7 +46,7 @@ impl DatasetSettings {
             seed,
             scenes,
             config: generator.config.clone(),
-            categories: generator.catalogue.names(),
+            categories: generator.categories(),
             sgm: format!("{:?}", generator.sgm),
             simulation: format!("{:?}", generator.scenario),
         }

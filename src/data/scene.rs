@@ -3,7 +3,7 @@
 //! would, and derive everything a training sample needs (exact depth, labels, contours by
 //! the 3×3 rule, and per instance its visibility and whether it is graspable).
 
-use super::catalogue::{Catalogue, ObjectInstance};
+use super::catalogue::{Catalogue, ObjectInstance, RandomFamily, RandomShape, RANDOM_SHAPE_NAMES};
 use super::{contours_from_labels, encode_depth, GeneratorConfig, ObjectMeta, Scene, SceneKind, SceneMeta};
 use crate::geom::Vec3;
 use crate::sim::drop::BodyOutcome;
@@ -61,10 +61,19 @@ pub struct SceneGenerator {
 }
 
 impl SceneGenerator {
-    /// Validates `config`, builds the catalogue (with user meshes) and the rig.
+    /// Validates `config`, builds the catalogue (with user meshes) and the rig. With
+    /// random objects, no user mesh may carry one of their names.
     pub fn new(config: &GeneratorConfig) -> Result<SceneGenerator> {
         config.validate()?;
         let catalogue = Catalogue::new(config.mesh_dir.as_deref())?;
+        if config.random_shapes > 0.0 {
+            if let Some(t) = catalogue.types.iter().find(|t| RANDOM_SHAPE_NAMES.contains(&t.name.as_str())) {
+                return Err(Error::invalid(
+                    "mesh dir",
+                    format!("type {:?} has the name of a random object family; rename its file", t.name),
+                ));
+            }
+        }
         let intrinsics = Intrinsics::from_hfov(config.width, config.height, config.hfov_deg)?;
         let mut rig = StereoRig::looking_down_at(
             intrinsics,
@@ -109,22 +118,54 @@ impl SceneGenerator {
         Ok(SceneGenerator { config: config.clone(), catalogue, rig, scenario, sgm, bin, pattern })
     }
 
-    /// Draws the objects of the scene of `seed`: their count, types and instances.
+    /// The names objects of this generator's scenes can carry (the COCO categories): the
+    /// catalogue's types, then [`RANDOM_SHAPE_NAMES`] when random objects are drawn.
+    pub fn categories(&self) -> Vec<String> {
+        let mut names = self.catalogue.names();
+        if self.config.random_shapes > 0.0 {
+            names.extend(RANDOM_SHAPE_NAMES.iter().map(|n| n.to_string()));
+        }
+        names
+    }
+
+    /// Draws the objects of the scene of `seed`: their count, types and instances. With
+    /// `random_shapes` > 0, each drop of a multi scene (each mono scene) is a random object
+    /// with that probability; at 0 no extra number is drawn, so scenes are as without it.
     pub fn draw_objects(&self, seed: u64) -> Result<Vec<ObjectInstance>> {
         let mut rng = StdRng::seed_from_u64(mix_seed(seed, 1));
         let [lo, hi] = self.config.objects;
         let count = rng.random_range(lo..=hi);
         let types = self.catalogue.types.len();
         let mono_type = rng.random_range(0..types);
+        let p = self.config.random_shapes;
+        let mono_random = match self.config.kind {
+            SceneKind::Mono if p > 0.0 && rng.random::<f64>() < p => Some(RandomFamily::draw_any(&mut rng)?),
+            _ => None,
+        };
         (0..count)
-            .map(|_| {
-                let t = match self.config.kind {
-                    SceneKind::Multi => rng.random_range(0..types),
-                    SceneKind::Mono => mono_type,
-                };
-                self.catalogue.types[t].instantiate(t, &mut rng)
+            .map(|_| match (self.config.kind, &mono_random) {
+                (SceneKind::Mono, Some(shape)) => self.instantiate_random(shape, &mut rng),
+                (SceneKind::Mono, None) => self.catalogue.types[mono_type].instantiate(mono_type, &mut rng),
+                (SceneKind::Multi, _) => {
+                    if p > 0.0 && rng.random::<f64>() < p {
+                        let shape = RandomFamily::draw_any(&mut rng)?;
+                        self.instantiate_random(&shape, &mut rng)
+                    } else {
+                        let t = rng.random_range(0..types);
+                        self.catalogue.types[t].instantiate(t, &mut rng)
+                    }
+                }
             })
             .collect()
+    }
+
+    /// An instance of a random object, its type index after the catalogue's types.
+    fn instantiate_random(&self, shape: &RandomShape, rng: &mut StdRng) -> Result<ObjectInstance> {
+        let name = shape.object.name.as_str();
+        let k = RANDOM_SHAPE_NAMES.iter().position(|&n| n == name).ok_or_else(|| {
+            Error::invalid("random object", format!("{name:?} is not a random family name"))
+        })?;
+        shape.object.instantiate(self.catalogue.types.len() + k, rng)
     }
 
     /// Generates the scene of `seed` (deterministic: the same seed gives the same scene).
