@@ -41,7 +41,8 @@ fn bench_segment(c: &mut Criterion) {
             let mut seg = Segmenter::new(corrective);
             let first = [Click::positive(click.0, click.1)];
             let prev = seg.segment_query(&Query::new(&depth, &first)).expect("valid click").mask.clone();
-            let clicks = [first[0], Click::negative(click.0 - 20, click.1), Click::positive(click.0 + 6, click.1 + 4)];
+            let clicks =
+                [first[0], Click::negative(click.0 - 20, click.1), Click::positive(click.0 + 6, click.1 + 4)];
             let query = Query::new(&depth, &clicks).with_prev_mask(Some(&prev));
             seg.segment_query(&query).expect("valid clicks");
             group.bench_function(format!("segment_{w}x{h}_clicks3"), |b| {

@@ -104,6 +104,7 @@ fn a_scene_folders_scene_json_gives_its_camera_and_depth_scale() {
         kind: SceneKind::Mono,
         camera_pose: rig.pose.into(),
         objects: vec![],
+        setup: None,
     };
     let path = dir.join("scene.json");
     write(&path, &serde_json::to_string_pretty(&meta).unwrap());

@@ -45,7 +45,9 @@ fn bad_queries_are_clear_errors() {
     assert!(invalid(seg.segment_query(&Query::new(&depth, &[Click::positive(5, 5)])).map(|_| ())));
     let small = Raster::filled(32, 24, 1u8);
     let clicks = [Click::positive(20, 20)];
-    assert!(invalid(seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&small))).map(|_| ())));
+    assert!(invalid(
+        seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&small))).map(|_| ())
+    ));
     assert!(invalid(seg.segment_query(&Query::new(&depth, &clicks).with_exclude(Some(&small))).map(|_| ())));
     // A negative click may fall on a hole; the query then runs.
     let ok = [Click::positive(20, 20), Click::negative(5, 5)];
@@ -80,7 +82,8 @@ fn a_metric_model_scales_with_the_camera() {
     let (depth, _, _) = box_pile(160, 120, 6, 5);
     let camera = Intrinsics::centred(160, 120, 200.0);
     let mut seg = Segmenter::builder(model).threshold(0.01).camera(Some(camera)).build().unwrap();
-    let out = seg.segment_query(&Query::new(&depth, &[Click::positive(20, 100)])).unwrap().probability.clone();
+    let out =
+        seg.segment_query(&Query::new(&depth, &[Click::positive(20, 100)])).unwrap().probability.clone();
     assert!(seg.is_metric());
     // Box tops are 0.75 to 0.95 m away: at most 1.07 input pixels per working pixel, so
     // the window (at the image's left and bottom) is at most 69 × 52 input pixels.
@@ -130,7 +133,8 @@ fn a_trained_model_honours_negative_clicks() {
                     }
                 }
             }
-            let Some((&b, _)) = touching.iter().filter(|(b, _)| graspable.contains(b)).max_by_key(|&(b, n)| (*n, *b))
+            let Some((&b, _)) =
+                touching.iter().filter(|(b, _)| graspable.contains(b)).max_by_key(|&(b, n)| (*n, *b))
             else {
                 continue;
             };
@@ -140,12 +144,23 @@ fn a_trained_model_honours_negative_clicks() {
                 pileseg::model::encode::is_valid_depth(*depth.get(p.0, p.1)).then_some(p)
             };
             let (Some(pa), Some(pb)) = (most_interior(&ma), most_interior(&mb)) else { continue };
-            let wrong = Raster::from_vec(w, h, ma.data.iter().zip(&mb.data).map(|(&x, &y)| x | y).collect()).unwrap();
+            let wrong =
+                Raster::from_vec(w, h, ma.data.iter().zip(&mb.data).map(|(&x, &y)| x | y).collect()).unwrap();
             let clicks = [Click::positive(pa.0, pa.1)];
-            let before = seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&wrong))).unwrap().mask.clone();
+            let before = seg
+                .segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&wrong)))
+                .unwrap()
+                .mask
+                .clone();
             let fixed = [clicks[0], Click::negative(pb.0, pb.1)];
-            let after = seg.segment_query(&Query::new(&depth, &fixed).with_prev_mask(Some(&wrong))).unwrap().mask.clone();
-            let overlap = |m: &Raster<u8>, g: &Raster<u8>| m.data.iter().zip(&g.data).filter(|&(&x, &y)| x != 0 && y != 0).count();
+            let after = seg
+                .segment_query(&Query::new(&depth, &fixed).with_prev_mask(Some(&wrong)))
+                .unwrap()
+                .mask
+                .clone();
+            let overlap = |m: &Raster<u8>, g: &Raster<u8>| {
+                m.data.iter().zip(&g.data).filter(|&(&x, &y)| x != 0 && y != 0).count()
+            };
             spill_before += overlap(&before, &mb);
             spill_after += overlap(&after, &mb);
             kept += pileseg::model::iou(&after, &ma);

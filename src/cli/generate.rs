@@ -26,6 +26,7 @@ fn config_from_options(args: &GenerateArgs) -> Result<GeneratorConfig> {
     let mut config = GeneratorConfig {
         kind,
         mesh_dir: args.mesh_dir.clone(),
+        random_shapes: args.random_shapes.unwrap_or(0.0),
         ..GeneratorConfig::with_size(args.width.unwrap_or(640), args.height.unwrap_or(480))
     };
     if let Some(n) = args.objects {
@@ -51,6 +52,9 @@ fn overrides(args: &GenerateArgs) -> Value {
     }
     if let Some(dir) = &args.mesh_dir {
         fields.insert("mesh_dir".into(), json!(dir));
+    }
+    if let Some(f) = args.random_shapes {
+        fields.insert("random_shapes".into(), json!(f));
     }
     Value::Object(fields)
 }
@@ -86,6 +90,11 @@ pub struct GenerateArgs {
     /// drawn per scene (see `pileseg setup --print`); the options above override it.
     #[arg(long, value_name = "FILE")]
     setup: Option<PathBuf>,
+    /// Fraction in [0, 1] of the drops that are random objects (convex hulls,
+    /// superquadrics, compounds, plates, sheets, sticks, discs) instead of catalogue types
+    /// (default 0, or the setup file's).
+    #[arg(long, value_name = "F")]
+    random_shapes: Option<f64>,
     /// Generate only shard I of N (0-based), a contiguous range of scene indices.
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,

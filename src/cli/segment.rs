@@ -186,11 +186,15 @@ pub fn run(_global: &Global, args: SegmentArgs, order: &[bool]) -> Result<()> {
     {
         eprintln!("pileseg: this model takes one click; it uses the first positive one (and --exclude)");
     }
-    let prev = args.prev_mask.as_deref().map(|p| read_mask(p, depth.size(), "the previous mask")).transpose()?;
-    let exclude = args.exclude.as_deref().map(|p| read_mask(p, depth.size(), "the exclusion mask")).transpose()?;
+    let prev =
+        args.prev_mask.as_deref().map(|p| read_mask(p, depth.size(), "the previous mask")).transpose()?;
+    let exclude =
+        args.exclude.as_deref().map(|p| read_mask(p, depth.size(), "the exclusion mask")).transpose()?;
     let query = Query::new(&depth, &clicks).with_prev_mask(prev.as_ref()).with_exclude(exclude.as_ref());
     let out = seg.segment_query(&query).map_err(|e| match e {
-        Error::InvalidInput { what, msg } => Error::invalid(format!("{what} on {}", args.depth.display()), msg),
+        Error::InvalidInput { what, msg } => {
+            Error::invalid(format!("{what} on {}", args.depth.display()), msg)
+        }
         e => e,
     })?;
     let mask = out.mask.clone();

@@ -185,7 +185,10 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
         };
         if args.corrections {
             if args.init.is_none() {
-                return Err(Error::invalid("--corrections", "needs --init (a new model takes --click clicks)"));
+                return Err(Error::invalid(
+                    "--corrections",
+                    "needs --init (a new model takes --click clicks)",
+                ));
             }
             model = FcnDol::with_clicks(&model, args.pixel_mm)?;
         }

@@ -83,7 +83,8 @@ pub fn draft(
             Window { scale: 1.0, origin: (0.0, 0.0), working, input }
         }
     };
-    let shift = if window.scale > 1.0 { (rng.random_range(-2..=2), rng.random_range(-2..=2)) } else { (0, 0) };
+    let shift =
+        if window.scale > 1.0 { (rng.random_range(-2..=2), rng.random_range(-2..=2)) } else { (0, 0) };
     let (mut depth, mut labels) = (Vec::new(), Vec::new());
     window.sample(&scene.depth, shift, f32::INFINITY, &mut depth);
     window.sample(&scene.labels, shift, 0, &mut labels);
@@ -138,8 +139,12 @@ impl Draft {
     /// One or two more positive clicks inside the object and up to two negative ones in
     /// the band around it, on valid depth.
     fn add_initial_points(&mut self, rng: &mut impl Rng) {
-        let clickable: Vec<u8> =
-            self.labels.iter().zip(&self.depth).map(|(&l, &d)| u8::from(l == self.id && is_valid_depth(d))).collect();
+        let clickable: Vec<u8> = self
+            .labels
+            .iter()
+            .zip(&self.depth)
+            .map(|(&l, &d)| u8::from(l == self.id && is_valid_depth(d)))
+            .collect();
         let clickable = self.raster(clickable);
         for _ in 0..rng.random_range(1..=2) {
             if let Some((x, y)) = random_interior_pixel(&clickable, 3.0, rng) {
@@ -147,7 +152,8 @@ impl Draft {
             }
         }
         let band = self.band();
-        let candidates: Vec<usize> = (0..band.len()).filter(|&i| band[i] && is_valid_depth(self.depth[i])).collect();
+        let candidates: Vec<usize> =
+            (0..band.len()).filter(|&i| band[i] && is_valid_depth(self.depth[i])).collect();
         for _ in 0..rng.random_range(0..=2) {
             if candidates.is_empty() {
                 break;
@@ -161,8 +167,12 @@ impl Draft {
     /// probability ½.
     fn exclude_neighbours(&mut self, rng: &mut impl Rng) {
         let band = self.band();
-        let mut neighbours: Vec<u16> =
-            band.iter().zip(&self.labels).filter(|&(&b, &l)| b && l != 0 && l != self.id).map(|(_, &l)| l).collect();
+        let mut neighbours: Vec<u16> = band
+            .iter()
+            .zip(&self.labels)
+            .filter(|&(&b, &l)| b && l != 0 && l != self.id)
+            .map(|(_, &l)| l)
+            .collect();
         neighbours.sort_unstable();
         neighbours.dedup();
         let taken: Vec<u16> = neighbours.into_iter().filter(|_| rng.random_bool(0.5)).collect();
@@ -177,7 +187,15 @@ impl Draft {
         fn opt(v: &[u8]) -> Option<&[u8]> {
             (!v.is_empty()).then_some(v)
         }
-        encode_clicks(&self.depth, self.size, &self.clicks, opt(&self.prev), opt(&self.exclude), scratch, out);
+        encode_clicks(
+            &self.depth,
+            self.size,
+            &self.clicks,
+            opt(&self.prev),
+            opt(&self.exclude),
+            scratch,
+            out,
+        );
     }
 
     /// The targets `[2, H, W]` (contours of the labels, the object's mask) appended to
@@ -196,8 +214,10 @@ impl Draft {
         let excluded = |i: usize| !self.exclude.is_empty() && self.exclude[i] != 0;
         let pred: Vec<u8> = (0..prob.len()).map(|i| u8::from(prob[i] >= CUT && !excluded(i))).collect();
         let gt = self.mask();
-        let fn_region = self.raster(gt.iter().zip(&pred).map(|(&g, &p)| u8::from(g == 1 && p == 0)).collect());
-        let fp_region = self.raster(gt.iter().zip(&pred).map(|(&g, &p)| u8::from(g == 0 && p == 1)).collect());
+        let fn_region =
+            self.raster(gt.iter().zip(&pred).map(|(&g, &p)| u8::from(g == 1 && p == 0)).collect());
+        let fp_region =
+            self.raster(gt.iter().zip(&pred).map(|(&g, &p)| u8::from(g == 0 && p == 1)).collect());
         self.prev = pred;
         let (dt_fn, dt_fp) = (distance_transform(&fn_region), distance_transform(&fp_region));
         let max = |dt: &Raster<f32>| dt.data.iter().copied().fold(0.0f32, f32::max);
@@ -297,8 +317,12 @@ mod tests {
         assert!(!c.positive && d.labels[c.y * 32 + c.x] == 2, "{c:?}");
         assert_eq!(d.prev.iter().filter(|&&p| p == 1).count(), 180);
         // A prediction missing the object's left half: a positive click there.
-        let prob: Vec<f32> =
-            d.labels.iter().enumerate().map(|(i, &l)| if l == 1 && i % 32 >= 9 { 0.9 } else { 0.0 }).collect();
+        let prob: Vec<f32> = d
+            .labels
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| if l == 1 && i % 32 >= 9 { 0.9 } else { 0.0 })
+            .collect();
         assert!(d.correct(&prob, &mut rng));
         let c = *d.clicks.last().unwrap();
         assert!(c.positive && (4..9).contains(&c.x), "{c:?}");

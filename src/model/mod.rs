@@ -14,10 +14,10 @@ pub mod noc_eval;
 pub mod phases;
 pub mod samples;
 mod segment;
-pub mod window;
 pub mod synthetic;
 pub mod train;
 pub mod validate;
+pub mod window;
 
 pub use checkpoint::{load_checkpoint, save_checkpoint, AdamState};
 pub use config::{ClickEncoding, FcnDolConfig, CLICK_DISK_RADIUS_PX, DISK_RADIUS_FRACTION};
@@ -26,6 +26,8 @@ pub use fcn_dol::FcnDol;
 pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
 pub use phases::Phases;
 pub use samples::{Augment, TrainScene};
-pub use segment::{depth_from_codes, segment, Query, Segmentation, Segmenter, SegmenterBuilder, DEFAULT_THRESHOLD};
+pub use segment::{
+    depth_from_codes, segment, Query, Segmentation, Segmenter, SegmenterBuilder, DEFAULT_THRESHOLD,
+};
 pub use train::{EpochReport, LrScheduleKind, Phase, TrainEvent, TrainOptions, TrainState, Trainer};
 pub use validate::{iou, Validation};

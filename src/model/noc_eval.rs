@@ -24,18 +24,23 @@ pub fn noc_scene(
     for (k, &id) in scene.graspable.iter().enumerate() {
         let gt = scene.mask(id);
         let mut prev: Option<Raster<u8>> = None;
-        let trace = run_sample(&gt, Some(&clickable), options, first_index + k as u64, |clicks: &[Click]| {
-            let latest = clicks.iter().rev().find(|c| c.positive).copied();
-            let own: Vec<Click> = match (corrective, latest) {
-                (true, _) => clicks.to_vec(),
-                (false, Some(c)) => vec![c],
-                (false, None) => Vec::new(),
-            };
-            let query = Query::new(&scene.depth, &own).with_prev_mask(if corrective { prev.as_ref() } else { None });
-            let mask = seg.segment_query(&query)?.mask.clone();
-            prev = Some(mask.clone());
-            Ok(mask)
-        })?;
+        let trace =
+            run_sample(&gt, Some(&clickable), options, first_index + k as u64, |clicks: &[Click]| {
+                let latest = clicks.iter().rev().find(|c| c.positive).copied();
+                let own: Vec<Click> = match (corrective, latest) {
+                    (true, _) => clicks.to_vec(),
+                    (false, Some(c)) => vec![c],
+                    (false, None) => Vec::new(),
+                };
+                let query = Query::new(&scene.depth, &own).with_prev_mask(if corrective {
+                    prev.as_ref()
+                } else {
+                    None
+                });
+                let mask = seg.segment_query(&query)?.mask.clone();
+                prev = Some(mask.clone());
+                Ok(mask)
+            })?;
         traces.push(trace);
     }
     Ok(traces)

@@ -419,7 +419,9 @@ impl Segmenter {
                         let (x, y) = at(c.pixel());
                         Click { x, y, positive: c.positive }
                     }));
-                    for (m, out) in [(query.prev_mask, &mut self.work_prev), (query.exclude, &mut self.work_exclude)] {
+                    for (m, out) in
+                        [(query.prev_mask, &mut self.work_prev), (query.exclude, &mut self.work_exclude)]
+                    {
                         if let Some(m) = m {
                             sample_phase(m, (cw, ch), shift, out);
                         }
@@ -433,7 +435,9 @@ impl Segmenter {
                         let (x, y) = win.to_working(c.pixel(), shift)?;
                         Some(Click { x, y, positive: c.positive })
                     }));
-                    for (m, out) in [(query.prev_mask, &mut self.work_prev), (query.exclude, &mut self.work_exclude)] {
+                    for (m, out) in
+                        [(query.prev_mask, &mut self.work_prev), (query.exclude, &mut self.work_exclude)]
+                    {
                         if let Some(m) = m {
                             win.sample(m, shift, 0, out);
                         }
@@ -464,7 +468,15 @@ impl Segmenter {
                         mirror(&self.work_exclude, (cw, ch), flip, &mut self.view_exclude);
                         &self.view_exclude[..]
                     });
-                    encode_clicks(&self.view_depth, (cw, ch), &self.work_click_list, prev, exclude, &mut self.scratch, out);
+                    encode_clicks(
+                        &self.view_depth,
+                        (cw, ch),
+                        &self.work_click_list,
+                        prev,
+                        exclude,
+                        &mut self.scratch,
+                        out,
+                    );
                     // Back to the unmirrored clicks for the next view (each mirror is its own inverse).
                     for c in self.work_click_list.iter_mut() {
                         let (x, y) = mirror_pixel(c.pixel(), (cw, ch), flip);
@@ -494,7 +506,9 @@ impl Segmenter {
                         let (dx, dy) = centre_shift(click, cw, ch);
                         translate(mask_logits, cw, ch, (-dx, -dy), f32::NEG_INFINITY, &mut self.view_mask);
                     }
-                    ClickEncoding::Disk | ClickEncoding::Clicks => self.view_mask.copy_from_slice(mask_logits),
+                    ClickEncoding::Disk | ClickEncoding::Clicks => {
+                        self.view_mask.copy_from_slice(mask_logits)
+                    }
                 }
                 for y in 0..ch {
                     for x in 0..cw {

@@ -369,7 +369,8 @@ impl Trainer {
             }
             let logits = self.model.infer(&input, &mut self.buffers)?.data();
             for (b, d) in drafts.iter_mut().enumerate() {
-                let prob: Vec<f32> = logits[(2 * b + 1) * hw..(2 * b + 2) * hw].iter().map(|&l| sigmoid_f32(l)).collect();
+                let prob: Vec<f32> =
+                    logits[(2 * b + 1) * hw..(2 * b + 2) * hw].iter().map(|&l| sigmoid_f32(l)).collect();
                 d.correct(&prob, rng);
             }
         }

@@ -44,7 +44,11 @@ pub fn depth_near(depth: &Raster<f32>, at: (usize, usize), scratch: &mut Vec<f32
     scratch.clear();
     for y in at.1.saturating_sub(r)..(at.1 + r + 1).min(depth.height) {
         let row = depth.row(y);
-        scratch.extend(row[at.0.saturating_sub(r)..(at.0 + r + 1).min(depth.width)].iter().filter(|&&d| is_valid_depth(d)));
+        scratch.extend(
+            row[at.0.saturating_sub(r)..(at.0 + r + 1).min(depth.width)]
+                .iter()
+                .filter(|&&d| is_valid_depth(d)),
+        );
     }
     if scratch.is_empty() {
         return None;
@@ -90,7 +94,8 @@ impl Window {
             return Err(Error::invalid("depth", format!("{depth_m} m at the click is not a depth")));
         }
         let focal = 0.5 * (camera.fx + camera.fy);
-        let scale = (pixel_mm as f64 * 1e-3 * focal / depth_m as f64 * zoom).clamp(SCALE_RANGE.0, SCALE_RANGE.1);
+        let scale =
+            (pixel_mm as f64 * 1e-3 * focal / depth_m as f64 * zoom).clamp(SCALE_RANGE.0, SCALE_RANGE.1);
         let (ew, eh) = (working.0 as f64 * scale, working.1 as f64 * scale);
         let origin = (
             place(click.0 as f64 + 0.5, ew, input.0 as f64),
@@ -138,7 +143,10 @@ impl Window {
             let x = ((c as f64 + 0.5 - o) / self.scale - q as f64 / 4.0).floor();
             (x >= 0.0 && x < n as f64).then_some(x as usize)
         };
-        Some((w(p.0, self.origin.0, shift.0, self.working.0)?, w(p.1, self.origin.1, shift.1, self.working.1)?))
+        Some((
+            w(p.0, self.origin.0, shift.0, self.working.0)?,
+            w(p.1, self.origin.1, shift.1, self.working.1)?,
+        ))
     }
 
     /// Adds `weight ×` the working plane `plane` resampled bilinearly (on the grid shifted
@@ -182,7 +190,8 @@ mod tests {
         // 640×480, 45° (f = 772.5), objects 0.9 m away, 2.33 mm pixels: scale 2.
         let f = 320.0 / (22.5f64.to_radians()).tan();
         let pixel = (2.0 * 0.9 / f * 1e3) as f32;
-        let w = Window::metric(&camera(640, 480, f), (640, 480), (320, 256), (100, 200), 0.9, pixel, 1.0).unwrap();
+        let w = Window::metric(&camera(640, 480, f), (640, 480), (320, 256), (100, 200), 0.9, pixel, 1.0)
+            .unwrap();
         assert!((w.scale - 2.0).abs() < 1e-6, "{}", w.scale);
         // The window (640 × 512) holds the width and is centred vertically.
         assert!(w.origin.0.abs() < 1e-3 && (w.origin.1 + 16.0).abs() < 1e-3, "{:?}", w.origin);
@@ -192,7 +201,8 @@ mod tests {
     #[test]
     fn a_higher_camera_magnifies_and_the_window_stays_in_the_image() {
         // Twice as far: half the scale, a window of 320 × 256 input pixels in the image.
-        let w = Window::metric(&camera(640, 480, 800.0), (640, 480), (320, 256), (630, 5), 1.6, 2.0, 1.0).unwrap();
+        let w = Window::metric(&camera(640, 480, 800.0), (640, 480), (320, 256), (630, 5), 1.6, 2.0, 1.0)
+            .unwrap();
         assert!((w.scale - 1.0).abs() < 1e-6);
         assert!((w.origin.0 - 320.0).abs() < 1e-3 && w.origin.1 == 0.0, "{:?}", w.origin);
         assert_eq!(w.to_working((630, 5), (0, 0)), Some((310, 5)));
