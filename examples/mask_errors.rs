@@ -119,7 +119,7 @@ fn main() -> pileseg::Result<()> {
     let max: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(usize::MAX);
     let dirs = scene_dirs(std::path::Path::new(&args[2]))?;
     let mut seg = Segmenter::new(model);
-    let threshold = seg.threshold;
+    let threshold = seg.threshold();
     let mut variants: Vec<Tally> = VARIANTS.iter().map(|_| Tally::default()).collect();
     let mut fixed = [Tally::default(), Tally::default()];
     let mut shifted = [Tally::default(), Tally::default()];

@@ -134,7 +134,7 @@ fn the_mask_is_cut_at_the_working_resolution_and_then_upsampled() {
     assert!(ones > 0 && ones < mask.data.len(), "a median cut gives a mixed mask");
     for y in 0..2 * ch {
         for x in 0..2 * cw {
-            let want = u8::from(*p.get(x / 2, y / 2) >= seg.threshold);
+            let want = u8::from(*p.get(x / 2, y / 2) >= seg.threshold());
             assert_eq!(*mask.get(x, y), want, "pixel ({x}, {y})");
         }
     }

@@ -89,7 +89,7 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     let report = evaluation.finish()?;
-    let mut json = serde_json::to_value(&report).expect("report serializes");
+    let mut json = serde_json::to_value(report).expect("report serializes");
     if args.protocol == "noc" {
         json["noc"] = serde_json::to_value(summarize(&traces, &noc)).expect("summary serializes");
     }

@@ -205,7 +205,6 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
             lr_schedule: args.lr_schedule,
             boundary_weight: args.boundary_weight,
             seeds_per_instance: args.seeds_per_instance,
-            ..TrainOptions::default()
         };
         Trainer::new(model, options)?
     };
