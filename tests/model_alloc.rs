@@ -42,6 +42,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: the tests take turns.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Allocations made by `clicks` clicks after two warm-up clicks.
 fn allocations_per_run(
     seg: &mut Segmenter,
@@ -62,6 +65,7 @@ fn allocations_per_run(
 
 #[test]
 fn clicks_after_warm_up_allocate_nothing() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let coarse = FcnDol::new(&FcnDolConfig::default(), 3).unwrap();
     let model = FcnDol::with_fine(&coarse, 8, 4).unwrap();
     let (small, _, _) = box_pile(320, 240, 8, 5);
@@ -89,4 +93,49 @@ fn clicks_after_warm_up_allocate_nothing() {
     let mut seg = Segmenter::new(model);
     let outside = allocations_per_run(&mut seg, &small, (160, 120), 10);
     assert!(outside <= 1, "{outside} allocations in 10 clicks from outside the pool");
+}
+
+/// A corrective query (three clicks, the previous mask, accepted objects) on a metric
+/// model with a camera allocates nothing after warm-up either, with one phase and four.
+#[test]
+fn corrective_queries_after_warm_up_allocate_nothing() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    use pileseg::model::Query;
+    use pileseg::stereo::Intrinsics;
+    use pileseg::Click;
+    let coarse = FcnDol::new(&FcnDolConfig::default(), 3).unwrap();
+    let model = FcnDol::with_clicks(&FcnDol::with_fine(&coarse, 8, 4).unwrap(), 2.4).unwrap();
+    let counts = rayon::join(
+        || {
+            let mut out = Vec::new();
+            for (w, h, f) in [(320, 240, 386.0), (640, 480, 772.0)] {
+                let (depth, _, _) = box_pile(w, h, 10, 7);
+                let prev =
+                    Raster::from_vec(w, h, (0..w * h).map(|i| u8::from(i % w < w / 2)).collect()).unwrap();
+                let exclude =
+                    Raster::from_vec(w, h, (0..w * h).map(|i| u8::from(i / w < 8)).collect()).unwrap();
+                let mut seg = Segmenter::builder(model.clone())
+                    .camera(Some(Intrinsics::centred(w, h, f)))
+                    .build()
+                    .unwrap();
+                let x = (w / 2..w).find(|&x| *depth.get(x, h / 2) > 0.0).unwrap();
+                let clicks =
+                    [Click::positive(x, h / 2), Click::negative(x / 2, h / 3), Click::positive(x, h / 2 + 3)];
+                let query =
+                    Query::new(&depth, &clicks).with_prev_mask(Some(&prev)).with_exclude(Some(&exclude));
+                for _ in 0..2 {
+                    seg.segment_query(&query).unwrap();
+                }
+                let before = ALLOCATIONS.load(Ordering::SeqCst);
+                for _ in 0..3 {
+                    seg.segment_query(&query).unwrap();
+                }
+                out.push(ALLOCATIONS.load(Ordering::SeqCst) - before);
+            }
+            out
+        },
+        || (),
+    )
+    .0;
+    assert_eq!(counts, vec![0, 0], "320x240 and 640x480 (four phases)");
 }
