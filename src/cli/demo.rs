@@ -47,7 +47,10 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
         .iter()
         .max_by(|a, b| dt_depth(a.0).total_cmp(&dt_depth(b.0)))
         .ok_or_else(|| pileseg::Error::invalid("demo scene", "no graspable object"))?;
-    let mut seg = Segmenter::new(FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?);
+    // The scene's camera: a metric model sees the object at the pixel size it learnt.
+    let mut seg = Segmenter::builder(FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?)
+        .camera(view.intrinsics)
+        .build()?;
     // Warm-up: buffers are sized on the first click. Then the median of a few clicks: one
     // alone is at the mercy of whatever else the machine does.
     let mut mask = seg.segment(&view.depth, click)?;
