@@ -7,13 +7,13 @@
 # Re-running resumes; on a finished run it trains nothing and writes the same weights.
 # Usage: sh docs/train_2h.sh [PILESEG_BINARY] [DATASET_320] [DATASET_640] [RUN_DIR]
 # The datasets (docs/training.md, "Data"):
-#   target/release/examples/model_dataset /work/runs/ds_train 255 1 multi
-#   pileseg generate --out /work/runs/ds_train_640 --scenes 600 --seed 1 --kind multi
+#   target/release/examples/model_dataset DATASET_320 255 1 multi
+#   pileseg generate --out DATASET_640 --scenes 600 --seed 1 --kind multi
 set -e
 P=${1:-target/release/pileseg}
-D1=${2:-/work/runs/ds_train}
-D2=${3:-/work/runs/ds_train_640}
-R=${4:-/work/runs/r2h}
+D1=${2:?DATASET_320}
+D2=${3:?DATASET_640}
+R=${4:?RUN_DIR}
 STAGES=2 sh "$(dirname "$0")/train_shipped.sh" $P $D1 $R
 LR=1e-3 INIT_OPTIONS="--fine 8" EPOCHS=5 \
   sh "$(dirname "$0")/train_mixed.sh" $P $D1 $D2 $R/dual.safetensors $R

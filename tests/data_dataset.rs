@@ -2,10 +2,12 @@
 //! bytes as an uninterrupted one; shards together equal the whole; incompatible settings
 //! are refused; the reader and COCO export see every scene.
 
+mod tree_util;
+
 use pileseg::data::coco::{write_coco, RleFormat};
 use pileseg::data::{generate_dataset, Dataset, GeneratorConfig, SceneGenerator, Shard};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use tree_util::files;
 
 const SEED: u64 = 99;
 const SCENES: u64 = 3;
@@ -24,24 +26,6 @@ fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pileseg-dataset-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
-}
-
-/// Every file under `root` by relative path, with its bytes.
-fn files(root: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                let rel = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
-                out.insert(rel, std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    out
 }
 
 fn run(root: &Path, g: &SceneGenerator, shard: Shard) -> pileseg::data::dataset::GenerateReport {

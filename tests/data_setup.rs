@@ -6,6 +6,8 @@
 
 mod cli_util;
 
+mod tree_util;
+
 use cli_util::{arg, pileseg, scratch};
 use pileseg::data::dataset::scene_seed;
 use pileseg::data::{
@@ -14,8 +16,9 @@ use pileseg::data::{
 };
 use pileseg::stereo::RenderSettings;
 use serde_json::{json, Value};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use tree_util::files;
 
 const PRESETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/setups");
 
@@ -40,24 +43,6 @@ fn at<'a>(tree: &'a Value, path: &str) -> &'a Value {
 /// Small, quick scenes: 64×48, two or three objects, a short settling time.
 fn small() -> GeneratorConfig {
     GeneratorConfig { objects: [2, 3], settle_limit_s: 1.0, ..GeneratorConfig::with_size(64, 48) }
-}
-
-/// Every file under `root` by relative path, with its bytes.
-fn files(root: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                let rel = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
-                out.insert(rel, std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    out
 }
 
 #[test]

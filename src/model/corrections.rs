@@ -110,11 +110,16 @@ pub fn draft(
         prev: Vec::new(),
         exclude: Vec::new(),
     };
+    // The band is drawn from by both options; each option's draw keeps its place in the
+    // random stream.
+    let mut band = None;
     if rng.random_bool(MULTI_POINT_P) {
-        d.add_initial_points(rng);
+        let band = band.get_or_insert_with(|| d.band());
+        d.add_initial_points(band, rng);
     }
     if rng.random_bool(EXCLUDE_P) {
-        d.exclude_neighbours(rng);
+        let band = band.get_or_insert_with(|| d.band());
+        d.exclude_neighbours(band, rng);
     }
     Some(d)
 }
@@ -138,7 +143,7 @@ impl Draft {
 
     /// One or two more positive clicks inside the object and up to two negative ones in
     /// the band around it, on valid depth.
-    fn add_initial_points(&mut self, rng: &mut impl Rng) {
+    fn add_initial_points(&mut self, band: &[bool], rng: &mut impl Rng) {
         let clickable: Vec<u8> = self
             .labels
             .iter()
@@ -151,7 +156,6 @@ impl Draft {
                 self.clicks.push(Click::positive(x, y));
             }
         }
-        let band = self.band();
         let candidates: Vec<usize> =
             (0..band.len()).filter(|&i| band[i] && is_valid_depth(self.depth[i])).collect();
         for _ in 0..rng.random_range(0..=2) {
@@ -165,8 +169,7 @@ impl Draft {
 
     /// Marks each neighbouring object (one with pixels in the band) as accepted with
     /// probability ½.
-    fn exclude_neighbours(&mut self, rng: &mut impl Rng) {
-        let band = self.band();
+    fn exclude_neighbours(&mut self, band: &[bool], rng: &mut impl Rng) {
         let mut neighbours: Vec<u16> = band
             .iter()
             .zip(&self.labels)

@@ -297,19 +297,28 @@ impl Trainer {
             }
             n = drafts.len();
             size = drafts[0].size;
-        }
-        for &(si, id) in items.iter().filter(|_| !uses_drafts(config.click)) {
-            let scene = &scenes[si];
-            let view = TrainScene {
-                depth: aug.apply(&scene.depth),
-                labels: aug.apply(&scene.labels),
-                graspable: scene.graspable.clone(),
-                intrinsics: None,
-            };
-            let Some(click) = random_click(&view, id, rng) else { continue };
-            encode_sample(&view, &aug.apply(&edges[si]), id, click, config.click, &mut inputs, &mut targets);
-            size = view.depth.size();
-            n += 1;
+        } else {
+            for &(si, id) in items {
+                let scene = &scenes[si];
+                let view = TrainScene {
+                    depth: aug.apply(&scene.depth),
+                    labels: aug.apply(&scene.labels),
+                    graspable: scene.graspable.clone(),
+                    intrinsics: None,
+                };
+                let Some(click) = random_click(&view, id, rng) else { continue };
+                encode_sample(
+                    &view,
+                    &aug.apply(&edges[si]),
+                    id,
+                    click,
+                    config.click,
+                    &mut inputs,
+                    &mut targets,
+                );
+                size = view.depth.size();
+                n += 1;
+            }
         }
         if n == 0 {
             return Ok(None);
