@@ -5,7 +5,7 @@
 # the 320x240 set and the 600-scene 640x480 set together (docs/train_mixed.sh, 81.7 min in
 # session 9, its first two epochs slowed by builds beside it). About 114 min in all.
 # Re-running resumes; on a finished run it trains nothing and writes the same weights.
-# Usage: sh docs/train_2h.sh [PILESEG_BINARY] [DATASET_320] [DATASET_640] [RUN_DIR]
+# Usage: sh docs/train_2h.sh [PILESEG_BINARY] DATASET_320 DATASET_640 RUN_DIR
 # The datasets (docs/training.md, "Data"):
 #   target/release/examples/model_dataset DATASET_320 255 1 multi
 #   pileseg generate --out DATASET_640 --scenes 600 --seed 1 --kind multi
