@@ -1,14 +1,14 @@
-//! The bench-unet benchmarks (`bench-unet.md`): a training step (forward, dual loss,
-//! backward, Adam lr 1e-4) at batch 8, 128×128, and tape-free batch-1 inference at three
-//! sizes. Before the timings, prints the peak heap of one training step, measured by a
-//! counting global allocator.
+//! The bench-unet benchmarks (`benches/README.md`, "bench-unet"): a training step (forward,
+//! dual loss, backward, Adam lr 1e-4) at batch 8, 128×128, and tape-free batch-1 inference
+//! at three sizes. Before the timings, prints the peak heap of one training step, measured
+//! by a counting global allocator.
 
 #![deny(unsafe_code)]
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use pileseg::nn::bench_unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ops::DualLossWeights;
 use pileseg::nn::optim::{Adam, AdamConfig};
+use pileseg::nn::unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ParamStore;
 use pileseg::tensor::{Tensor, Workspace};
 use rand::rngs::StdRng;

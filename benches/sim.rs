@@ -1,5 +1,5 @@
-//! `drop/mixed_10`, `drop/mixed_30`: the drop scenario of `bench-scenes.md`, building
-//! included (object shapes, hulls, the world), one core.
+//! `drop/mixed_10`, `drop/mixed_30`: the drop scenario of `benches/README.md` ("Drop
+//! scenario"), building included (object shapes, hulls, the world), one core.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pileseg::sim::drop::bench_objects;

@@ -1,5 +1,5 @@
 //! Stereo benchmarks (ids as in DESIGN.md): ray tracing and rendering on the scene of
-//! `bench-scenes.md`, and semi-global matching.
+//! `benches/README.md` ("Ray-tracing scene"), and semi-global matching.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 

@@ -1,6 +1,6 @@
 //! Tensor kernels: sgemm 1024³ and a 3×3 convolution (8×64×32×32, 64 filters, padding 1,
 //! bias) forward and forward+backward. Throughput in FLOP/s (2 per multiply-add; the
-//! backward counts as twice the forward, as in shared/anchors/bench_unet.py).
+//! backward counts as twice the forward, as in tools/anchors/bench_unet.py).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pileseg::tensor::{conv2d_backward, conv2d_into, gemm, Conv2dParams, Parallelism, Tensor, Workspace};

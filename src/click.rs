@@ -28,7 +28,20 @@ impl Click {
     }
 
     /// The pixel clicked.
+    ///
+    /// ```
+    /// use pileseg::Click;
+    /// assert_eq!(Click::from((3, 4)), Click::positive(3, 4));
+    /// assert_eq!(Click::negative(3, 4).pixel(), (3, 4));
+    /// ```
     pub fn pixel(self) -> (usize, usize) {
         (self.x, self.y)
+    }
+}
+
+/// A pixel `(x, y)` as a positive click (what the one-click calls take).
+impl From<(usize, usize)> for Click {
+    fn from((x, y): (usize, usize)) -> Click {
+        Click::positive(x, y)
     }
 }

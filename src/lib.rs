@@ -19,7 +19,18 @@
 //! - `serve` (feature `serve`, on by default): the operator's click tool, a local HTTP
 //!   server with its page, and the CVAT and Label Studio endpoints.
 //!
-//! Every fallible function returns [`Result`] with the one [`Error`] type.
+//! Every fallible function returns [`Result`] with the one [`Error`] type. Most programs
+//! need only [`prelude`]: `use pileseg::prelude::*;` (its documentation is a complete
+//! click-and-correct example with the shipped weights, [`model::FcnDol::shipped`]).
+//!
+//! Units: depth crossing the API is in metres as `f32` (`depth_m` in names; invalid =
+//! non-finite or ≤ 0); depth PNG files hold 16-bit codes with a scale in millimetres
+//! (`depth_scale_mm`), decoded by [`data::read_depth_m`]. Pixels are `(x, y)` = (column,
+//! row) from the top-left corner.
+//!
+//! Determinism: the same inputs and seeds give the same bytes on one instruction-set path
+//! ([`tensor::simd::Isa`]) whatever the thread count; the AVX2 and generic paths differ in
+//! the last bits of floating-point results.
 
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
@@ -34,6 +45,7 @@ pub mod io;
 pub mod model;
 pub mod nn;
 pub mod parallel;
+pub mod prelude;
 pub mod raster;
 #[cfg(feature = "serve")]
 pub mod serve;
@@ -44,3 +56,8 @@ pub mod tensor;
 pub use click::Click;
 pub use error::{Error, Result};
 pub use raster::Raster;
+
+/// A binary mask the size of its image: nonzero = inside (masks made by the crate hold 0
+/// and 1). The segmenter returns one, previous and exclusion masks are given as one, and
+/// [`eval::score_instances`] scores them.
+pub type Mask = Raster<u8>;

@@ -4,6 +4,25 @@
 
 use crate::{Error, Result};
 
+/// A pixel of a binary mask: `u8` (nonzero = inside; [`crate::Mask`], what the crate's
+/// masks are) or `bool`. Functions that read masks take either.
+pub trait MaskPixel: Copy {
+    /// Whether the pixel is inside the mask.
+    fn inside(self) -> bool;
+}
+
+impl MaskPixel for u8 {
+    fn inside(self) -> bool {
+        self != 0
+    }
+}
+
+impl MaskPixel for bool {
+    fn inside(self) -> bool {
+        self
+    }
+}
+
 /// A row-major `width × height` grid of `T`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Raster<T> {

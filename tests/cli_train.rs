@@ -98,3 +98,29 @@ fn a_missing_or_empty_root_is_an_error_naming_it() {
         assert!(!out.exists());
     }
 }
+
+/// A run stopped after its first epoch and resumed without `--epochs` keeps the total it
+/// was started with: the log has that many epochs and the weights are those of the
+/// uninterrupted run (the learning-rate schedule spans the same total).
+#[test]
+fn resume_without_epochs_keeps_the_run_total() {
+    let dir = scratch("resume");
+    let data = dir.join("data");
+    generate(&data, "2", ("64", "48"), "2", "3");
+    let run = |name: &str, extra: &[&str]| {
+        let (out, log) = (dir.join(format!("{name}.safetensors")), dir.join(format!("{name}.jsonl")));
+        let mut args = vec!["--quiet", "--threads", "1", "train", "--out", arg(&out), "--log", arg(&log)];
+        args.extend(["--data", arg(&data), "--widths", "4,8", "--size", "32x32", "--val-fraction", "0"]);
+        args.extend(["--lr-schedule", "cosine", "--seed", "2"]);
+        args.extend(extra);
+        let r = pileseg(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        (out, log)
+    };
+    let (whole, _) = run("whole", &["--epochs", "3"]);
+    run("parts", &["--epochs", "3", "--stop-after-epoch", "1"]);
+    let (parts, log) = run("parts", &["--resume"]);
+    let epochs = std::fs::read_to_string(&log).unwrap().lines().count();
+    assert_eq!(epochs, 3, "the resumed run logged {epochs} epochs in all");
+    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&parts).unwrap(), "resumed weights differ");
+}

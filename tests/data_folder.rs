@@ -1,9 +1,7 @@
 //! Scene folders with synthetic rasters: written files read back identical and
 //! validate; every kind of corruption is an error naming the folder and the file.
 
-use pileseg::data::{
-    contours_from_labels, read_scene, write_scene, ObjectMeta, PoseMeta, Scene, SceneKind, SceneMeta,
-};
+use pileseg::data::{edge_map, read_scene, write_scene, ObjectMeta, PoseMeta, Scene, SceneKind, SceneMeta};
 use pileseg::stereo::StereoRig;
 use pileseg::Raster;
 use std::path::{Path, PathBuf};
@@ -62,7 +60,7 @@ fn synthetic_scene(w: usize, h: usize) -> Scene {
         depth: depth.clone(),
         depth_gt: depth.map(|&d| d.saturating_add(3)),
         disparity,
-        edges: contours_from_labels(&labels),
+        edges: edge_map(&labels),
         labels,
     }
 }

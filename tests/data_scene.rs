@@ -1,9 +1,7 @@
 //! Generated scenes (small: 160×120, a few objects): they read back and validate, their
 //! contours are the 3×3 rule, hidden objects are not graspable, mono scenes hold one type.
 
-use pileseg::data::{
-    contours_from_labels, read_scene, write_scene, GeneratorConfig, SceneGenerator, SceneKind,
-};
+use pileseg::data::{edge_map, read_scene, write_scene, GeneratorConfig, SceneGenerator, SceneKind};
 use pileseg::geom::{Quat, Transform, Vec3};
 use pileseg::sim::drop::BodyOutcome;
 use pileseg::Raster;
@@ -49,7 +47,7 @@ fn a_generated_scene_reads_back_validates_and_follows_the_rules() {
     std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
 
     assert_eq!(scene.edges, rule(&scene.labels));
-    assert_eq!(scene.edges, contours_from_labels(&scene.labels));
+    assert_eq!(scene.edges, edge_map(&scene.labels));
     let objects = &scene.meta.objects;
     assert!((5..=6).contains(&objects.len()));
     assert!(objects.iter().filter(|o| o.visible_px > 0).count() >= 2, "objects in view");

@@ -77,7 +77,7 @@ fn below_half_is_not_matched_and_empty_sets_score_zero() {
     let scores = score_instances(&labels, &[1, 2], &[small], 0.0075).unwrap();
     assert!(!scores.instances[0].matched && scores.instances[0].boundary_precision.is_none());
     assert_eq!(scores.instances[1].best_iou, 0.0);
-    let none = score_instances(&labels, &[1, 2], &[], 0.0075).unwrap();
+    let none = score_instances(&labels, &[1, 2], &[] as &[pileseg::Mask], 0.0075).unwrap();
     assert!(none.instances.iter().all(|s| s.best_proposal.is_none() && !s.matched));
     let s = summarize_instances(&[scores, none]);
     assert_eq!((s.avg_best_iou, s.boundary_precision, s.matched, s.gt_instances), (0.0, 0.0, 0, 4));
@@ -95,8 +95,8 @@ fn below_half_is_not_matched_and_empty_sets_score_zero() {
 #[test]
 fn bad_labels_and_sizes_are_errors() {
     let labels = two_objects();
-    assert!(score_instances(&labels, &[0], &[], 0.0075).is_err());
-    assert!(score_instances(&labels, &[1, 1], &[], 0.0075).is_err());
+    assert!(score_instances(&labels, &[0], &[] as &[pileseg::Mask], 0.0075).is_err());
+    assert!(score_instances(&labels, &[1, 1], &[] as &[pileseg::Mask], 0.0075).is_err());
     let msg =
         score_instances(&labels, &[1], &[Raster::filled(10, 10, false)], 0.0075).unwrap_err().to_string();
     assert!(msg.contains("10x10") && msg.contains("100x60"), "{msg}");

@@ -1,5 +1,5 @@
-//! The seed corpora of the fuzz targets (`fuzz/corpus/TARGET/`, written by `examples/
-//! fuzz_corpus.rs`) are valid inputs of their loaders, so fuzzing starts from files that
+//! The seed corpora of the fuzz targets (`fuzz/corpus/TARGET/`, written by `tools/
+//! examples/fuzz_corpus.rs`) are valid inputs of their loaders, so fuzzing starts from files that
 //! reach past the first check.
 
 use pileseg::data::{decode_depth_png, CameraFile, CameraQuery, DatasetSettings, SceneMeta, Setup};

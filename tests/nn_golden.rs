@@ -1,10 +1,11 @@
-//! PyTorch agrees: the U-Net of bench-unet.md (widths reduced to 4-8-16-32, input
-//! 1×2×32×32), with the weights `tools/golden_unet.py` wrote, gives PyTorch's logits, loss,
-//! parameter gradients and parameters after two Adam steps, to 1e-4 relative.
+//! PyTorch agrees: the U-Net of `benches/README.md` ("bench-unet"; widths reduced to
+//! 4-8-16-32, input 1×2×32×32), with the weights `tools/golden_unet.py` wrote, gives
+//! PyTorch's logits, loss, parameter gradients and parameters after two Adam steps, to 1e-4
+//! relative.
 
-use pileseg::nn::bench_unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ops::{dual_objective, DualLossWeights};
 use pileseg::nn::optim::{Adam, AdamConfig, Optimizer};
+use pileseg::nn::unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::{load_weights, read_weights, ParamStore, Tape};
 use pileseg::tensor::{Tensor, Workspace};
 use std::collections::HashMap;

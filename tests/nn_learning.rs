@@ -1,9 +1,9 @@
 //! Learning test: a small U-Net overfits a toy two-channel task — the contour and the
 //! blob mask of random rectangles — until the dual loss falls by 10×, in seconds.
 
-use pileseg::nn::bench_unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ops::{sigmoid_f32, DualLossWeights};
 use pileseg::nn::optim::{Adam, AdamConfig};
+use pileseg::nn::unet::{Unet, UnetBuffers, UnetConfig};
 use pileseg::nn::ParamStore;
 use pileseg::tensor::{Tensor, Workspace};
 use rand::rngs::StdRng;

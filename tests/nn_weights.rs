@@ -1,7 +1,7 @@
 //! Weights files: round trip, the config in the metadata, and clear errors (not panics)
 //! for truncated, foreign and mismatched files.
 
-use pileseg::nn::bench_unet::{Unet, UnetConfig};
+use pileseg::nn::unet::{Unet, UnetConfig};
 use pileseg::nn::{load_weights, read_weights, save_weights, ParamStore};
 use pileseg::tensor::Tensor;
 use pileseg::Error;

@@ -1,8 +1,9 @@
 //! `bvh/build_scene30`, `render/primary_640x480`, `render/stereo_pair_640x480` on the scene
-//! of `bench-scenes.md` (seed 7). Throughput: triangles for the build, primary rays for
-//! the primary pass, pixels of both images for the stereo pair. Also, to compare: the
-//! two-level BVH (`bvh/build_scene30_two_level`, `render/primary_640x480_two_level`) and
-//! single-ray tracing (`render/primary_640x480_single_ray`).
+//! of `benches/README.md` ("Ray-tracing scene", seed 7). Throughput: triangles for the
+//! build, primary rays for the primary pass, pixels of both images for the stereo pair.
+//! Also, to compare: the two-level BVH (`bvh/build_scene30_two_level`,
+//! `render/primary_640x480_two_level`) and single-ray tracing
+//! (`render/primary_640x480_single_ray`).
 
 use criterion::{black_box, Criterion, Throughput};
 use pileseg::stereo::bench_scene::{bench_camera, bench_rig, bench_scene30};

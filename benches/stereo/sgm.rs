@@ -1,7 +1,7 @@
 //! `sgm/640x480_d128`: semi-global matching (default parameters, 8 paths) of the pair the
-//! renderer makes of the scene of `bench-scenes.md` (seed 7) with the bench rig, 128
-//! disparities from 88 px (the exact disparities span about 107..130 px). Throughput:
-//! disparities evaluated, `W · H · D`.
+//! renderer makes of the scene of `benches/README.md` ("Ray-tracing scene", seed 7) with
+//! the bench rig, 128 disparities from 88 px (the exact disparities span about 107..130
+//! px). Throughput: disparities evaluated, `W · H · D`.
 
 use criterion::{black_box, Criterion, Throughput};
 use pileseg::stereo::bench_scene::{bench_rig, bench_scene30};

@@ -11,9 +11,6 @@ use pileseg::Result;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// The shipped weights (see `docs/training.md`).
-pub const SHIPPED_WEIGHTS: &[u8] = include_bytes!("../../assets/fcn_dol.safetensors");
-
 /// The demo scene's seed (never used by the training sets, whose seeds are mixed from 1).
 pub const DEMO_SEED: u64 = 2018;
 
@@ -48,9 +45,7 @@ pub fn run(_global: &Global, args: DemoArgs) -> Result<()> {
         .max_by(|a, b| dt_depth(a.0).total_cmp(&dt_depth(b.0)))
         .ok_or_else(|| pileseg::Error::invalid("demo scene", "no graspable object"))?;
     // The scene's camera: a metric model sees the object at the pixel size it learnt.
-    let mut seg = Segmenter::builder(FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?)
-        .camera(view.intrinsics)
-        .build()?;
+    let mut seg = Segmenter::builder(FcnDol::shipped()).camera(view.intrinsics).build()?;
     // Warm-up: buffers are sized on the first click. Then the median of a few clicks: one
     // alone is at the mercy of whatever else the machine does.
     let mut mask = seg.segment(&view.depth, click)?;

@@ -35,6 +35,10 @@ pub struct EvalModelArgs {
     /// the input is at least 1.5x the working size along both axes), 1 or 4.
     #[arg(long, default_value = "auto")]
     phases: Phases,
+    /// The largest magnification of a corrective click's window around the previous mask
+    /// (1: none).
+    #[arg(long, default_value_t = pileseg::model::DEFAULT_ZOOM_IN, value_parser = super::parse::zoom_in)]
+    zoom_in: f64,
     /// single (one click per instance, the seeds above) or noc (also simulate an
     /// operator's corrective clicks: "noc" in the report).
     #[arg(long, default_value = "single", value_parser = ["single", "noc"])]
@@ -49,6 +53,10 @@ pub struct EvalModelArgs {
     /// (seeded by --seed; 0: the exact protocol).
     #[arg(long, default_value_t = 0.0, value_parser = super::parse::jitter)]
     jitter_px: f64,
+    /// Also write each NoC sample (scene, label, area, clicks, IoU after each) under
+    /// "noc_samples" in the report, to see which instances fail.
+    #[arg(long)]
+    noc_samples: bool,
     /// Seed of the realistic clicks' displacements.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -67,6 +75,7 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     seg.set_threshold(args.threshold)?;
     seg.set_views(args.views)?;
     seg.set_phases(args.phases);
+    seg.set_zoom_in(args.zoom_in)?;
     let noc = NocOptions {
         max_clicks: args.max_clicks as usize,
         target_iou: args.target_iou,
@@ -77,12 +86,24 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
     let mut evaluation = Evaluation::default();
     let mut traces = Vec::new();
+    let mut samples = Vec::new();
     for dir in &dirs {
         let scene = TrainScene::at_input_size(&pileseg::data::read_scene(dir)?);
         evaluation.add_scene(&mut seg, &scene, args.seeds)?;
         if args.protocol == "noc" {
             let first = traces.len() as u64;
-            traces.extend(noc_scene(&mut seg, &scene, &noc, first)?);
+            let these = noc_scene(&mut seg, &scene, &noc, first)?;
+            if args.noc_samples {
+                let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                for (&label, trace) in scene.graspable.iter().zip(&these) {
+                    let area = scene.labels.data.iter().filter(|&&l| l == label).count();
+                    samples.push(serde_json::json!({
+                        "scene": name, "label": label, "area_px": area,
+                        "clicks": trace.clicks.len(), "ious": trace.ious,
+                    }));
+                }
+            }
+            traces.extend(these);
         }
         bar.inc(1);
     }
@@ -91,6 +112,9 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     let mut json = serde_json::to_value(report).expect("report serializes");
     if args.protocol == "noc" {
         json["noc"] = serde_json::to_value(summarize(&traces, &noc)).expect("summary serializes");
+        if args.noc_samples {
+            json["noc_samples"] = serde_json::Value::Array(samples);
+        }
     }
     pileseg::eval::write_json(&args.json, &json)?;
     println!("{json}");

@@ -29,6 +29,11 @@ struct Cli {
     /// No progress bars.
     #[arg(long, global = true)]
     quiet: bool,
+    /// Most MiB of freed tensor buffers kept for reuse (0: none; training is faster with
+    /// the cache, see `tensor::recycle`).
+    #[arg(long, global = true, default_value_t = (pileseg::tensor::recycle::DEFAULT_LIMIT >> 20) as u64,
+          value_parser = clap::value_parser!(u64).range(0..=1 << 20))]
+    tensor_cache_mib: u64,
     #[command(subcommand)]
     command: Command,
 }
@@ -84,6 +89,7 @@ pub fn run() -> i32 {
         eprintln!("pileseg: {e}");
         return 1;
     }
+    pileseg::tensor::recycle::set_cache_limit((cli.tensor_cache_mib as usize) << 20);
     let global = Global { quiet: cli.quiet };
     let result = match cli.command {
         Command::Info => info::run(&global),

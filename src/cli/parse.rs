@@ -27,6 +27,11 @@ pub fn threshold(s: &str) -> Result<f32, String> {
     }
 }
 
+/// A zoom-in factor in [1, MAX_ZOOM_IN].
+pub fn zoom_in(s: &str) -> Result<f64, String> {
+    ranged(s, 1.0, pileseg::model::MAX_ZOOM_IN, false)
+}
+
 /// A fraction in [0, 1].
 pub fn fraction(s: &str) -> Result<f64, String> {
     ranged(s, 0.0, 1.0, false)

@@ -3,7 +3,6 @@
 //! on stdout is `listening on http://HOST:PORT`; Ctrl+C stops it once the requests in hand
 //! are answered (accepted objects are already on disk).
 
-use super::demo::SHIPPED_WEIGHTS;
 use super::Global;
 use clap::{ArgGroup, Args};
 use pileseg::data::CameraFile;
@@ -77,7 +76,7 @@ pub fn check(args: &ServeArgs) -> std::result::Result<(), String> {
 pub fn run(_global: &Global, args: ServeArgs) -> Result<()> {
     let model = match &args.model {
         Some(path) => FcnDol::load(path)?,
-        None => FcnDol::from_bytes(SHIPPED_WEIGHTS, "assets/fcn_dol.safetensors")?,
+        None => FcnDol::shipped(),
     };
     let segmenter = Segmenter::builder(model).threshold(args.threshold).phases(args.phases).build()?;
     for folder in [("--data", &args.data), ("--watch", &args.watch)] {

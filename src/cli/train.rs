@@ -12,6 +12,9 @@ use pileseg::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Epochs of a new run when --epochs is not given.
+const DEFAULT_EPOCHS: usize = 10;
+
 /// Arguments of `pileseg train`.
 #[derive(Args)]
 pub struct TrainArgs {
@@ -29,9 +32,9 @@ pub struct TrainArgs {
     /// Initial weights (phase one's output for phase dual); sets the architecture.
     #[arg(long)]
     init: Option<PathBuf>,
-    /// Epochs in total.
-    #[arg(long, default_value_t = 10, value_parser = super::parse::epochs)]
-    epochs: usize,
+    /// Epochs in total (default 10; with --resume, the checkpoint's total unless given).
+    #[arg(long, value_parser = super::parse::epochs)]
+    epochs: Option<usize>,
     /// Adam learning rate.
     #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true, value_parser = super::parse::learning_rate)]
     lr: f32,
@@ -180,7 +183,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
         super::paths::not_in_scene(flag, out)?;
     }
     let mut trainer = if args.resume {
-        Trainer::resume(&checkpoint, Some(args.epochs))?
+        Trainer::resume(&checkpoint, args.epochs)?
     } else {
         let mut model = match &args.init {
             Some(path) if args.fine > 0 => FcnDol::with_fine(&FcnDol::load(path)?, args.fine, args.seed)?,
@@ -198,7 +201,7 @@ pub fn run(global: &Global, args: TrainArgs) -> Result<()> {
         }
         let options = TrainOptions {
             phase: args.phase,
-            epochs: args.epochs,
+            epochs: args.epochs.unwrap_or(DEFAULT_EPOCHS),
             lr: args.lr,
             batch: args.batch,
             seed: args.seed,

@@ -1,11 +1,11 @@
-//! Inter-instance contours for `edges.png`: the 3×3 rule of `DESIGN.md` (pixel p is a
+//! Inter-instance contours for `edges.png`: the 3×3 rule of `docs/DESIGN.md` (pixel p is a
 //! contour pixel if two pixels of its clipped 3×3 neighbourhood have different labels),
 //! computed by [`crate::eval::contours_from_labels`] and stored as 0/1 bytes.
 
 use crate::Raster;
 
 /// The contour map of a label map: 1 where the 3×3 neighbourhood holds two labels.
-pub fn contours_from_labels(labels: &Raster<u16>) -> Raster<u8> {
+pub fn edge_map(labels: &Raster<u16>) -> Raster<u8> {
     crate::eval::contours_from_labels(labels).map(|&c| u8::from(c))
 }
 
@@ -21,13 +21,13 @@ mod tests {
                 *labels.get_mut(x, y) = 3;
             }
         }
-        let c = contours_from_labels(&labels);
+        let c = edge_map(&labels);
         let expected: Vec<u8> = (0..6)
             .flat_map(|y: i64| {
                 (0..8).map(move |x: i64| u8::from((1..=4).contains(&y) && (1..=5).contains(&x)))
             })
             .collect();
         assert_eq!(c.data, expected);
-        assert!(contours_from_labels(&Raster::filled(4, 4, 7u16)).data.iter().all(|&v| v == 0));
+        assert!(edge_map(&Raster::filled(4, 4, 7u16)).data.iter().all(|&v| v == 0));
     }
 }

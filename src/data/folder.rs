@@ -4,7 +4,7 @@
 //! and `scene.json` last, so its presence marks a complete scene.
 
 use super::depth_code::decode_depth;
-use super::{contours_from_labels, SceneMeta};
+use super::{edge_map, SceneMeta};
 use crate::io::{read_gray16, read_gray8, write_atomic, write_gray16, write_gray8};
 use crate::stereo::pfm::{read_pfm, write_pfm};
 use crate::{Error, Raster, Result};
@@ -102,7 +102,7 @@ impl Scene {
                 format!("label {stray} is not an object of scene.json"),
             ));
         }
-        if self.edges != contours_from_labels(&self.labels) {
+        if self.edges != edge_map(&self.labels) {
             return Err(Error::format(dir.join("edges.png"), "does not match the 3x3 rule on labels.png"));
         }
         Ok(())

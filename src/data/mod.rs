@@ -24,7 +24,7 @@ pub mod visibility;
 pub use camera_file::{CameraFile, CameraQuery};
 pub use catalogue::{Catalogue, ObjectInstance, ObjectType};
 pub use config::{GeneratorConfig, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MAX_OBJECTS};
-pub use contours::contours_from_labels;
+pub use contours::edge_map;
 pub use dataset::{generate_dataset, generate_dataset_with_setup, Dataset, DatasetSettings, Shard};
 pub use depth_code::{decode_depth, encode_depth};
 pub use depth_input::{decode_depth_png, read_depth_m, resolve_depth_scale, DEFAULT_DEPTH_SCALE_MM};

@@ -4,7 +4,7 @@
 //! the 3×3 rule, and per instance its visibility and whether it is graspable).
 
 use super::catalogue::{Catalogue, ObjectInstance, RandomFamily, RandomShape, RANDOM_SHAPE_NAMES};
-use super::{contours_from_labels, encode_depth, GeneratorConfig, ObjectMeta, Scene, SceneKind, SceneMeta};
+use super::{edge_map, encode_depth, GeneratorConfig, ObjectMeta, Scene, SceneKind, SceneMeta};
 use crate::geom::Vec3;
 use crate::sim::drop::BodyOutcome;
 use crate::sim::{run_drop, BinSpec, DropObject, DropScenario};
@@ -202,7 +202,7 @@ impl SceneGenerator {
             .map(|i| unoccluded_pixel_count(&world, i, &camera).map(|n| n as u64))
             .collect::<Result<Vec<u64>>>()?;
         let visibility = super::visibility::visibility(&render.labels, &alone, &self.config.grasp);
-        let edges = contours_from_labels(&render.labels);
+        let edges = edge_map(&render.labels);
         times.labels_s = clock.elapsed().as_secs_f64();
 
         let scale_mm = self.config.depth_scale_mm;

@@ -3,6 +3,7 @@
 
 use crate::eval::labels::mask_boundary;
 use crate::eval::matching::{correspond_with, tolerance_px, Neighbourhood};
+use crate::raster::MaskPixel;
 use crate::{Error, Raster, Result};
 
 /// A GT instance counts as found when its best IoU is above this.
@@ -74,10 +75,10 @@ pub fn instance_labels(labels: &Raster<u16>) -> Vec<u16> {
 /// assert_eq!((s.avg_best_iou, s.boundary_precision, s.matched, s.gt_instances), (1.0, 1.0, 1, 1));
 /// # Ok::<(), pileseg::Error>(())
 /// ```
-pub fn score_instances(
+pub fn score_instances<P: MaskPixel>(
     gt: &Raster<u16>,
     labels: &[u16],
-    proposals: &[Raster<bool>],
+    proposals: &[Raster<P>],
     max_dist: f64,
 ) -> Result<ImageInstances> {
     if let Some((k, p)) = proposals.iter().enumerate().find(|(_, p)| p.size() != gt.size()) {
@@ -107,7 +108,7 @@ pub fn score_instances(
         overlap.iter_mut().for_each(|o| *o = 0);
         let mut area = 0u64;
         for (&inside, &l) in proposal.data.iter().zip(&gt.data) {
-            if inside {
+            if inside.inside() {
                 area += 1;
                 if slot[l as usize] != usize::MAX {
                     overlap[slot[l as usize]] += 1;
@@ -136,13 +137,13 @@ pub fn score_instances(
 }
 
 /// Matched / all boundary pixels of the proposal (0 if it has no boundary).
-fn boundary_precision(
-    proposal: &Raster<bool>,
+fn boundary_precision<P: MaskPixel>(
+    proposal: &Raster<P>,
     gt: &Raster<u16>,
     label: u16,
     neighbourhood: &Neighbourhood,
 ) -> Result<f64> {
-    let proposal_boundary = mask_boundary(proposal);
+    let proposal_boundary = mask_boundary(&proposal.map(|&v| v.inside()));
     let instance_boundary = mask_boundary(&gt.map(|&l| l == label));
     let c = correspond_with(&proposal_boundary, &instance_boundary, neighbourhood)?;
     Ok(if c.pred_total == 0 { 0.0 } else { c.matched as f64 / c.pred_total as f64 })

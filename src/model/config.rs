@@ -4,7 +4,7 @@
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-/// How the click reaches the network (the ablation of `docs/training.md`).
+/// How the click reaches the network (the ablations of `docs/research-log.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ClickEncoding {
@@ -96,10 +96,10 @@ pub struct FcnDolConfig {
 impl Default for FcnDolConfig {
     /// The shipped model's coarse levels: 160×128, five levels of widths 16-32-48-64-64,
     /// one block per level, the disk click encoding (it learned masks about ten times
-    /// faster than the translated copy in our ablation, docs/training.md). The shipped
+    /// faster than the translated copy in our ablation, `docs/research-log.md`). The shipped
     /// model adds a fine level of 8 channels to these ([`FcnDol::with_fine`]), so it works
     /// at 320×256. The fifth level doubles the
-    /// receptive field of session 2's four (16-32-48-48 at 160×120), whose masks faded
+    /// receptive field of the earlier four levels (16-32-48-48 at 160×120), whose masks faded
     /// towards the far ends of long objects; five levels need a multiple of 16, hence 128.
     ///
     /// [`FcnDol::with_fine`]: super::FcnDol::with_fine

@@ -19,7 +19,7 @@ use super::encode::{encode_clicks, is_valid_depth};
 use super::samples::{random_click, Augment, TrainScene};
 use super::window::{depth_near, Window};
 use super::{ClickEncoding, FcnDolConfig};
-use crate::data::contours_from_labels;
+use crate::data::edge_map;
 use crate::data::seeds::{distance_transform, random_interior_pixel};
 use crate::{Click, Raster};
 use rand::Rng;
@@ -204,7 +204,7 @@ impl Draft {
     /// The targets `[2, H, W]` (contours of the labels, the object's mask) appended to
     /// `targets`.
     pub fn targets(&self, targets: &mut Vec<f32>) {
-        let edges = contours_from_labels(&self.raster(self.labels.clone()));
+        let edges = edge_map(&self.raster(self.labels.clone()));
         targets.extend(edges.data.iter().map(|&e| f32::from(e)));
         targets.extend(self.labels.iter().map(|&l| f32::from(u8::from(l == self.id))));
     }

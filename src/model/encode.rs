@@ -17,7 +17,7 @@
 //! convolutional network only learns that from the zero padding, which our compact
 //! network (receptive field about 95 px at 160×120) does not see from the centre. The
 //! paper's VGG-16 (receptive field over 400 px) did. Without the prior the mask head
-//! learned nothing on real scenes in 25 minutes of training (docs/training.md).
+//! learned nothing on real scenes in 25 minutes of training (`docs/research-log.md`).
 
 use super::config::{ClickEncoding, CLICK_DISK_RADIUS_PX, DISK_RADIUS_FRACTION};
 use crate::{Click, Raster};

@@ -93,7 +93,7 @@ impl Evaluation {
             seg.segment_into(&scene.depth, click, &mut mask)?;
             self.click_seconds += start.elapsed().as_secs_f64();
             self.clicks += 1;
-            proposals.push(mask.map(|&m| m != 0));
+            proposals.push(mask.clone());
             if k == 0 {
                 let gt = gt_contours(&scene.labels);
                 self.contours.push(contour_counts(

@@ -11,6 +11,12 @@ use crate::{Error, Result};
 use safetensors::tensor::{Dtype, Metadata};
 use std::path::Path;
 
+/// The bytes of the shipped weights (`assets/fcn_dol.safetensors`), embedded at build time.
+pub const SHIPPED_WEIGHTS: &[u8] = include_bytes!("../../assets/fcn_dol.safetensors");
+
+/// The name errors give the embedded weights.
+const SHIPPED_ORIGIN: &str = "assets/fcn_dol.safetensors (embedded)";
+
 /// The FCN-DOL model: architecture, parameters and layers.
 #[derive(Clone, Debug)]
 pub struct FcnDol {
@@ -116,6 +122,20 @@ impl FcnDol {
     /// Writes the weights (safetensors, config in the metadata) atomically to `path`.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         save_weights(&self.store, path, &self.config().to_json())
+    }
+
+    /// The shipped weights, embedded in the library ([`SHIPPED_WEIGHTS`]; how they were
+    /// trained and what they score: `docs/training.md`): a corrective-click model with
+    /// metric windows, so give the [`super::Segmenter`] the camera's intrinsics.
+    ///
+    /// ```
+    /// use pileseg::prelude::*;
+    /// let model = FcnDol::shipped();
+    /// assert_eq!(model.config().click, pileseg::model::ClickEncoding::Clicks);
+    /// ```
+    pub fn shipped() -> FcnDol {
+        Self::from_bytes(SHIPPED_WEIGHTS, SHIPPED_ORIGIN)
+            .expect("the embedded weights load (a test checks it)")
     }
 
     /// Loads a weights file written by [`FcnDol::save`].

@@ -27,12 +27,13 @@ pub use config_limits::{
     MAX_BLOCKS, MAX_FEATURE_MAP, MAX_GROUPS, MAX_LEVELS, MAX_PARAMETERS, MAX_WIDTH, MAX_WORKING_SIDE,
 };
 pub use evaluate::{Evaluation, ModelReport, SeedProtocol};
-pub use fcn_dol::FcnDol;
+pub use fcn_dol::{FcnDol, SHIPPED_WEIGHTS};
 pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
 pub use phases::Phases;
 pub use samples::{Augment, TrainScene};
 pub use segment::{
-    depth_from_codes, segment, Query, Segmentation, Segmenter, SegmenterBuilder, DEFAULT_THRESHOLD,
+    segment, Query, Segmentation, Segmenter, SegmenterBuilder, DEFAULT_THRESHOLD, DEFAULT_ZOOM_IN,
+    MAX_ZOOM_IN, ZOOM_EXPANSION,
 };
 pub use train::{EpochReport, LrScheduleKind, Phase, TrainEvent, TrainOptions, TrainState, Trainer};
 pub use train_checks::{MAX_BATCH, MAX_EPOCHS, MAX_LOSS_WEIGHT, MAX_LR, MAX_SEEDS_PER_INSTANCE};

@@ -16,7 +16,7 @@
 //!   bilinearly: `logits = up2(coarse) + head(fine)`.
 //!
 //! So a fine level added to a trained model starts as that model upsampled, and learns
-//! the boundaries that half the resolution cannot place (docs/training.md, finding 11).
+//! the boundaries that half the resolution cannot place (`docs/research-log.md`, finding 11).
 //!
 //! Convolutions followed by a GroupNorm have no bias (β plays its part). Parameter names
 //! follow PyTorch conventions (`enc0.entry.conv.weight`, `enc1.block0.b.norm.bias`,

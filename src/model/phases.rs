@@ -6,9 +6,9 @@
 //! input four times, with the working grid shifted by `(±¼, ±¼)` working pixels (at a 2×
 //! ratio: every source pixel exactly once), runs the four as one batch, resamples each
 //! output back with its own shift and averages them. The masks' boundaries then fall
-//! between working pixels: on the 640×480 held-out sets this raised the average
+//! between working pixels: on the 640×480 held-out sets (`pileseg generate` defaults) this raised the average
 //! best IoU by 0.007 (multi-object) and 0.008 (mono-object) for the same weights
-//! (docs/training.md, finding 18). At a smaller ratio the shifted grids read the same
+//! (`docs/research-log.md`, finding 18). At a smaller ratio the shifted grids read the same
 //! pixels, so [`Phases::Auto`] samples once there.
 //!
 //! Shifts are in quarters of a working pixel, so the sampling is exact integer arithmetic,

@@ -163,7 +163,7 @@ impl Augment {
 
 /// The input `[C, H, W]` and targets `[2, H, W]` (contours, mask) of one click, appended to
 /// `inputs` and `targets`; `edges` is the contour map of `scene.labels`
-/// ([`crate::data::contours_from_labels`], which commutes with every [`Augment`], so the trainer
+/// ([`crate::data::edge_map`], which commutes with every [`Augment`], so the trainer
 /// computes it once per scene). For the translated encoding the mask target is
 /// click-centred.
 pub fn encode_sample(
@@ -204,7 +204,7 @@ pub const BOUNDARY_SIGMA: f32 = 2.0;
 /// first version, which padded the image that far; it moves weights near the border by
 /// about 1e-6, and keeping it lets the shipped weights reproduce bit for bit). After the
 /// border weights of U-Net (Ronneberger et al., 2015): most of a mask's wrong pixels lie
-/// within 1.5 px of the true boundary (docs/training.md, finding 11). Weighting a pixel's
+/// within 1.5 px of the true boundary (`docs/research-log.md`, finding 11). Weighting a pixel's
 /// two terms alike leaves its calibrated probability where it was.
 pub fn boundary_weights(mask: &[f32], (w, h): (usize, usize), w0: f32, out: &mut [f32]) {
     let inside = |i: usize| mask[i] > 0.5;
@@ -267,7 +267,7 @@ pub fn random_click(scene: &TrainScene, id: u16, rng: &mut impl Rng) -> Option<(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::data::contours_from_labels;
+    use crate::data::edge_map;
     use rand::SeedableRng;
 
     #[test]
@@ -362,11 +362,11 @@ mod tests {
                     .collect(),
             )
             .unwrap();
-        let edges = contours_from_labels(&labels);
+        let edges = edge_map(&labels);
         assert!(edges.data.contains(&0) && edges.data.contains(&1));
         for k in 0..8 {
             let aug = Augment { mirror: k >= 4, rotation: (k % 4) as u8 };
-            assert_eq!(contours_from_labels(&aug.apply(&labels)), aug.apply(&edges), "{aug:?}");
+            assert_eq!(edge_map(&aug.apply(&labels)), aug.apply(&edges), "{aug:?}");
         }
     }
 

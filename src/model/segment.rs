@@ -21,12 +21,12 @@ use super::encode::{
 };
 use super::net::NetworkBuffers;
 use super::phases::{add_resampled, click_in_phase, sample_phase, Phases};
-use super::window::{depth_near, Window};
+use super::window::{depth_near, Window, SCALE_RANGE};
 use super::{ClickEncoding, FcnDol, FcnDolConfig};
 use crate::nn::ops::sigmoid_f32;
 use crate::stereo::Intrinsics;
 use crate::tensor::Tensor;
-use crate::{Click, Error, Raster, Result};
+use crate::{Click, Error, Mask, Raster, Result};
 
 /// Runs `f` on a worker of the rayon pool (in place if this thread is one). The parallel
 /// loops inside `f` then queue their tasks on that worker's own deque, which stops
@@ -42,6 +42,19 @@ fn on_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
 
 /// The default mask threshold on the probability map (the paper's 0.8).
 pub const DEFAULT_THRESHOLD: f32 = 0.8;
+
+/// The default largest zoom-in of a corrective query ([`Segmenter::set_zoom_in`]): on the
+/// held-out multi-object scenes it took NoC@90 from 3.96 to 3.55 clicks and the instances
+/// that never reach IoU 0.90 from 19 to 13 of 192, where 1.5 and 2 did less
+/// (`docs/research-log.md`, 2026-12-22).
+pub const DEFAULT_ZOOM_IN: f64 = 1.25;
+
+/// The largest zoom-in a [`Segmenter`] accepts.
+pub const MAX_ZOOM_IN: f64 = 4.0;
+
+/// How much a zoomed window exceeds the box of the previous mask and the clicks (RITM's
+/// expansion ratio).
+pub const ZOOM_EXPANSION: f64 = 1.4;
 
 /// The mirror images a [`Segmenter`] can average over: `(mirror x, mirror y)`. All keep the
 /// working size, so every view runs in the same batch; the model was trained on all 8
@@ -169,6 +182,7 @@ pub struct SegmenterBuilder {
     views: usize,
     phases: Phases,
     camera: Option<Intrinsics>,
+    zoom_in: f64,
 }
 
 impl SegmenterBuilder {
@@ -199,6 +213,13 @@ impl SegmenterBuilder {
         self
     }
 
+    /// The largest magnification of a corrective query's window ([`Segmenter::set_zoom_in`];
+    /// default [`DEFAULT_ZOOM_IN`]), in [1, [`MAX_ZOOM_IN`]].
+    pub fn zoom_in(mut self, zoom_in: f64) -> Self {
+        self.zoom_in = zoom_in;
+        self
+    }
+
     /// The segmenter; errors on a threshold outside (0, 1), views other than 1, 2 or 4,
     /// invalid intrinsics, or buffers whose size overflows (checked arithmetic).
     pub fn build(self) -> Result<Segmenter> {
@@ -213,6 +234,7 @@ impl SegmenterBuilder {
         }
         working_len(self.model.config(), MAX_BATCH_IMAGES)?;
         let mut s = Segmenter::with_model(self.model);
+        s.set_zoom_in(self.zoom_in)?;
         s.threshold = self.threshold;
         s.views = self.views;
         s.phases = self.phases;
@@ -251,6 +273,7 @@ pub struct Segmenter {
     exclude: Raster<u8>,
     has_exclude: bool,
     phases: Phases,
+    zoom_in: f64,
     grid: Grid,
     /// The phase shifts of the last run.
     shifts: &'static [(i64, i64)],
@@ -266,7 +289,14 @@ impl Segmenter {
 
     /// The settings of a segmenter of `model`, starting from the defaults.
     pub fn builder(model: FcnDol) -> SegmenterBuilder {
-        SegmenterBuilder { model, threshold: DEFAULT_THRESHOLD, views: 1, phases: Phases::Auto, camera: None }
+        SegmenterBuilder {
+            model,
+            threshold: DEFAULT_THRESHOLD,
+            views: 1,
+            phases: Phases::Auto,
+            camera: None,
+            zoom_in: DEFAULT_ZOOM_IN,
+        }
     }
 
     /// The segmenter of `model` with its buffers sized for one view and phase. A model's
@@ -305,6 +335,7 @@ impl Segmenter {
             exclude: Raster::filled(0, 0, 0),
             has_exclude: false,
             phases: Phases::Auto,
+            zoom_in: DEFAULT_ZOOM_IN,
             grid: Grid::Whole,
             shifts: &[(0, 0)],
             work_clicks: [(0, 0); 4],
@@ -377,6 +408,49 @@ impl Segmenter {
         self.phases
     }
 
+    /// Zoom-in for corrective queries of a metric model (after RITM's evaluation): a query
+    /// with a previous mask and more than one click sees the window around the previous
+    /// mask and the clicks, expanded by [`ZOOM_EXPANSION`], magnified until it fills the
+    /// working grid but by at most `zoom_in` (1: always the metric window). Errors outside
+    /// [1, [`MAX_ZOOM_IN`]].
+    pub fn set_zoom_in(&mut self, zoom_in: f64) -> Result<()> {
+        if !(1.0..=MAX_ZOOM_IN).contains(&zoom_in) {
+            return Err(Error::invalid("zoom-in", format!("{zoom_in} is not in [1, {MAX_ZOOM_IN}]")));
+        }
+        self.zoom_in = zoom_in;
+        Ok(())
+    }
+
+    /// The largest zoom-in ([`Segmenter::set_zoom_in`]).
+    pub fn zoom_in(&self) -> f64 {
+        self.zoom_in
+    }
+
+    /// The zoomed window of a corrective `query` on the metric window `win`
+    /// ([`Segmenter::set_zoom_in`]), or `win` itself.
+    fn zoomed(&self, query: &Query<'_>, win: Window) -> Window {
+        let Some(prev) = query.prev_mask else { return win };
+        if self.zoom_in <= 1.0 || query.clicks.len() < 2 {
+            return win;
+        }
+        // An empty previous mask says nothing of the object's extent.
+        let Some((mut x0, mut y0, mut x1, mut y1)) = bounding_box(prev) else { return win };
+        for c in query.clicks.iter().filter(|c| c.positive) {
+            (x0, y0, x1, y1) = (x0.min(c.x), y0.min(c.y), x1.max(c.x + 1), y1.max(c.y + 1));
+        }
+        let (bw, bh) = ((x1 - x0) as f64 * ZOOM_EXPANSION, (y1 - y0) as f64 * ZOOM_EXPANSION);
+        let need = (bw / win.working.0 as f64).max(bh / win.working.1 as f64);
+        let scale = need.clamp(win.scale / self.zoom_in, win.scale).max(SCALE_RANGE.0);
+        let centre = (0.5 * (x0 + x1) as f64, 0.5 * (y0 + y1) as f64);
+        let zoomed = Window::around(centre, scale, win.working, win.input);
+        let anchor = query.clicks.iter().find(|c| c.positive).expect("checked").pixel();
+        if zoomed.to_working(anchor, (0, 0)).is_some() {
+            zoomed
+        } else {
+            win
+        }
+    }
+
     /// Segments the object of `query`: the mask (cut at the threshold), its probability
     /// and the contour probability, all the input's size. After the first call at a size
     /// it allocates nothing. Errors on an empty click list, no positive click, a click
@@ -390,11 +464,12 @@ impl Segmenter {
         Ok(Segmentation { mask: &self.mask, probability: &self.mask_prob, contours: &self.contour_prob })
     }
 
-    /// Runs the network for a click at pixel `(x, y)` of `depth`; afterwards
-    /// [`Segmenter::mask_probability`] and [`Segmenter::contour_probability`] hold the maps
-    /// at the input's size. Errors if the click is outside the map or on invalid depth.
-    pub fn run(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<()> {
-        let clicks = [Click::positive(click.0, click.1)];
+    /// Runs the network for one positive click (a [`Click`] or a pixel `(x, y)`) on
+    /// `depth`; afterwards [`Segmenter::mask_probability`] and
+    /// [`Segmenter::contour_probability`] hold the maps at the input's size. Errors if the
+    /// click is negative, outside the map or on invalid depth.
+    pub fn run(&mut self, depth: &Raster<f32>, click: impl Into<Click>) -> Result<()> {
+        let clicks = [click.into()];
         let query = Query::new(depth, &clicks);
         query.check()?;
         on_pool(|| self.run_here(&query))
@@ -411,7 +486,8 @@ impl Segmenter {
         self.grid = match (&self.camera, pixel_mm > 0.0) {
             (Some(camera), true) => {
                 let z = depth_near(depth, anchor, &mut self.scratch).unwrap_or(d);
-                Grid::Metric(Window::metric(camera, (w, h), (cw, ch), anchor, z, pixel_mm, 1.0)?)
+                let win = Window::metric(camera, (w, h), (cw, ch), anchor, z, pixel_mm, 1.0)?;
+                Grid::Metric(self.zoomed(query, win))
             }
             _ => Grid::Whole,
         };
@@ -422,9 +498,9 @@ impl Segmenter {
         let (cin, views, phases) = (encoding.channels(), self.views, shifts.len());
         let batch = phases * views;
         let (hw, _) = working_len(config, batch)?;
-        if self.input.shape() != [batch, cin, ch, cw] {
-            self.input = Tensor::zeros(&[batch, cin, ch, cw]);
-        }
+        // In place: a zoomed query may run fewer phases than the one before it, and the
+        // buffer keeps the capacity of the largest batch (every element is encoded below).
+        self.input.resize_to(&[batch, cin, ch, cw]);
         self.shifts = shifts;
         self.has_exclude = query.exclude.is_some();
         if let Some(e) = query.exclude {
@@ -573,7 +649,7 @@ impl Segmenter {
     pub fn segment_into(
         &mut self,
         depth: &Raster<f32>,
-        click: (usize, usize),
+        click: impl Into<Click>,
         mask: &mut Raster<u8>,
     ) -> Result<()> {
         self.run(depth, click)?;
@@ -615,8 +691,9 @@ impl Segmenter {
         &self.cut_up
     }
 
-    /// The mask (0/1, the input's size) of the object clicked at `click`.
-    pub fn segment(&mut self, depth: &Raster<f32>, click: (usize, usize)) -> Result<Raster<u8>> {
+    /// The mask (0/1, the input's size) of the object clicked at `click` (a positive
+    /// [`Click`] or a pixel `(x, y)`).
+    pub fn segment(&mut self, depth: &Raster<f32>, click: impl Into<Click>) -> Result<Mask> {
         let mut mask = Raster::filled(depth.width, depth.height, 0);
         self.segment_into(depth, click, &mut mask)?;
         Ok(mask)
@@ -661,6 +738,18 @@ fn resample(
     }
 }
 
+/// The box `(x0, y0, x1, y1)` (ends excluded) of the nonzero pixels of `mask`, if any.
+fn bounding_box(mask: &Raster<u8>) -> Option<(usize, usize, usize, usize)> {
+    let mut b: Option<(usize, usize, usize, usize)> = None;
+    for (y, row) in mask.data.chunks_exact(mask.width.max(1)).enumerate() {
+        if let (Some(a), Some(e)) = (row.iter().position(|&m| m != 0), row.iter().rposition(|&m| m != 0)) {
+            let (x0, y0, x1, _) = b.unwrap_or((a, y, e + 1, y + 1));
+            b = Some((x0.min(a), y0, x1.max(e + 1), y + 1));
+        }
+    }
+    b
+}
+
 /// The pixel `p` of a `w × h` image under the mirrors `(x, y)` (each is its own inverse).
 fn mirror_pixel(p: (usize, usize), (w, h): (usize, usize), (mx, my): (bool, bool)) -> (usize, usize) {
     (if mx { w - 1 - p.0 } else { p.0 }, if my { h - 1 - p.1 } else { p.1 })
@@ -677,12 +766,59 @@ fn mirror<T: Copy>(src: &[T], (w, h): (usize, usize), flip: (bool, bool), out: &
 
 /// One-shot [`Segmenter::segment`] with the default threshold (builds the buffers each
 /// call; keep a [`Segmenter`] for repeated clicks).
-pub fn segment(model: &FcnDol, depth: &Raster<f32>, click: (usize, usize)) -> Result<Raster<u8>> {
+pub fn segment(model: &FcnDol, depth: &Raster<f32>, click: impl Into<Click>) -> Result<Mask> {
     Segmenter::new(model.clone()).segment(depth, click)
 }
 
-/// A depth map from 16-bit codes (0 = invalid) as [`Segmenter`] takes it (units do not
-/// matter to the model).
-pub fn depth_from_codes(codes: &Raster<u16>) -> Raster<f32> {
-    codes.map(|&c| if c == 0 { f32::INFINITY } else { c as f32 })
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The window of the last run.
+    fn window(seg: &Segmenter) -> Window {
+        match seg.grid {
+            Grid::Metric(w) => w,
+            Grid::Whole => panic!("the shipped model with a camera runs on a metric window"),
+        }
+    }
+
+    #[test]
+    fn corrective_queries_zoom_in_around_the_previous_mask() {
+        let (w, h) = (640, 480);
+        let depth = Raster::filled(w, h, 1.0f32);
+        let camera = Intrinsics::centred(w, h, 772.5);
+        let mut prev = Raster::filled(w, h, 0u8);
+        for y in 200..230 {
+            for x in 300..340 {
+                *prev.get_mut(x, y) = 1;
+            }
+        }
+        let clicks = [Click::positive(320, 215), Click::negative(305, 205)];
+        let mut seg =
+            Segmenter::builder(FcnDol::shipped()).camera(Some(camera)).zoom_in(1.5).build().unwrap();
+        // One click: the metric window (2.4 mm at 1 m with f = 772.5: 1.854 input pixels).
+        seg.segment_query(&Query::new(&depth, &clicks[..1])).unwrap();
+        let metric = window(&seg);
+        assert!((metric.scale - 2.4e-3 * 772.5).abs() < 1e-6, "{}", metric.scale);
+        // A correction with the previous mask: magnified by the most allowed (the box is
+        // small), centred on the box, which it holds.
+        seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&prev))).unwrap();
+        let zoomed = window(&seg);
+        assert!((zoomed.scale - metric.scale / 1.5).abs() < 1e-9, "{}", zoomed.scale);
+        let extent = (320.0 * zoomed.scale, 256.0 * zoomed.scale);
+        assert!((zoomed.origin.0 + extent.0 / 2.0 - 320.0).abs() < 1e-9, "{:?}", zoomed.origin);
+        assert!((zoomed.origin.1 + extent.1 / 2.0 - 215.0).abs() < 1e-9, "{:?}", zoomed.origin);
+        // Without a previous mask, or with zoom-in off, the window stays metric.
+        seg.segment_query(&Query::new(&depth, &clicks)).unwrap();
+        assert_eq!(window(&seg), metric);
+        seg.set_zoom_in(1.0).unwrap();
+        seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&prev))).unwrap();
+        assert_eq!(window(&seg), metric);
+        assert!(seg.set_zoom_in(0.5).is_err() && seg.set_zoom_in(MAX_ZOOM_IN + 1.0).is_err());
+        // A previous mask as large as the image needs no magnification.
+        seg.set_zoom_in(1.5).unwrap();
+        let all = Raster::filled(w, h, 1u8);
+        seg.segment_query(&Query::new(&depth, &clicks).with_prev_mask(Some(&all))).unwrap();
+        assert_eq!(window(&seg).scale, metric.scale);
+    }
 }

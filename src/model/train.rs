@@ -16,7 +16,7 @@ use super::net::NetworkBuffers;
 use super::samples::{boundary_weights, encode_sample, random_click, Augment, TrainScene};
 use super::validate::{validate, Validation};
 use super::FcnDol;
-use crate::data::contours_from_labels;
+use crate::data::edge_map;
 use crate::nn::ops::{sigmoid_f32, weighted_logistic_channels};
 use crate::nn::optim::{clip_grad_norm, Adam, AdamConfig, CosineLr, LrSchedule, Optimizer};
 use crate::nn::Tape;
@@ -408,7 +408,7 @@ impl Trainer {
         let edges: Vec<Raster<u8>> = if uses_drafts(self.model.config().click) {
             Vec::new()
         } else {
-            train.par_iter().map(|s| contours_from_labels(&s.labels)).collect()
+            train.par_iter().map(|s| edge_map(&s.labels)).collect()
         };
         let started = Instant::now();
         let (mut samples_done, batch) = (0usize, self.state.options.batch);
@@ -428,8 +428,7 @@ impl Trainer {
                     self.state.epoch_loss.1 += items.len();
                     samples_done += items.len();
                     let rate = samples_done as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                    let left =
-                        (epochs - epoch - 1) * order.len() + order.len() - (b + 1) * batch.min(order.len());
+                    let left = samples_left(epochs, epoch, order.len(), batch, b + 1);
                     on_event(TrainEvent::Step {
                         epoch: (epoch, epochs),
                         batch: (b + 1, batches),
@@ -464,8 +463,26 @@ impl Trainer {
     }
 }
 
+/// Samples still to train in a run of `epochs` epochs of `len` samples each, in batches of
+/// `batch`, once `batches_done` batches of epoch `epoch` are done (the last batch of an
+/// epoch may be partial).
+fn samples_left(epochs: usize, epoch: usize, len: usize, batch: usize, batches_done: usize) -> usize {
+    let done = batches_done.saturating_mul(batch).min(len);
+    epochs.saturating_sub(epoch + 1) * len + (len - done)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn samples_left_counts_a_partial_last_batch() {
+        // 10 samples in batches of 4: batches of 4, 4 and 2.
+        assert_eq!(super::samples_left(2, 0, 10, 4, 1), 16);
+        assert_eq!(super::samples_left(2, 0, 10, 4, 3), 10);
+        assert_eq!(super::samples_left(2, 1, 10, 4, 3), 0);
+        // A batch larger than the epoch.
+        assert_eq!(super::samples_left(1, 0, 3, 8, 1), 0);
+    }
+
     use super::*;
 
     #[test]

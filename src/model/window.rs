@@ -96,12 +96,15 @@ impl Window {
         let focal = 0.5 * (camera.fx + camera.fy);
         let scale =
             (pixel_mm as f64 * 1e-3 * focal / depth_m as f64 * zoom).clamp(SCALE_RANGE.0, SCALE_RANGE.1);
+        Ok(Window::around((click.0 as f64 + 0.5, click.1 as f64 + 0.5), scale, working, input))
+    }
+
+    /// The window of `scale` input pixels per working pixel centred on input point
+    /// `centre`, moved inside the image as [`Window::metric`] does.
+    pub fn around(centre: (f64, f64), scale: f64, working: (usize, usize), input: (usize, usize)) -> Window {
         let (ew, eh) = (working.0 as f64 * scale, working.1 as f64 * scale);
-        let origin = (
-            place(click.0 as f64 + 0.5, ew, input.0 as f64),
-            place(click.1 as f64 + 0.5, eh, input.1 as f64),
-        );
-        Ok(Window { scale, origin, working, input })
+        let origin = (place(centre.0, ew, input.0 as f64), place(centre.1, eh, input.1 as f64));
+        Window { scale, origin, working, input }
     }
 
     /// The input coordinate of working pixel `x`'s centre along axis `a` with `q` quarters

@@ -8,7 +8,7 @@
 //! buffers reused across calls.
 //!
 //! ```
-//! use pileseg::nn::bench_unet::{Unet, UnetBuffers, UnetConfig};
+//! use pileseg::nn::unet::{Unet, UnetBuffers, UnetConfig};
 //! use pileseg::nn::optim::{clip_grad_norm, Adam, AdamConfig, Optimizer};
 //! use pileseg::nn::{ops, ParamStore, Tape};
 //! use pileseg::tensor::{Tensor, Workspace};
@@ -36,13 +36,13 @@
 //! # Ok::<(), pileseg::Error>(())
 //! ```
 
-pub mod bench_unet;
 pub mod init;
 pub mod layers;
 pub mod ops;
 pub mod optim;
 mod store;
 mod tape;
+pub mod unet;
 mod weights;
 
 pub use store::{ParamId, ParamStore};

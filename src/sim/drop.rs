@@ -1,6 +1,6 @@
-//! The successive-drop scenario (Grard et al. 2018; `bench-scenes.md`): a static open bin,
-//! objects released one by one above it at random positions and uniformly random
-//! orientations, then simulated until every body rests or a time limit.
+//! The successive-drop scenario (Grard et al. 2018; `benches/README.md`, "Drop scenario"):
+//! a static open bin, objects released one by one above it at random positions and
+//! uniformly random orientations, then simulated until every body rests or a time limit.
 
 use super::body::{BodyDesc, BodyKind};
 use super::params::SimParams;
@@ -33,7 +33,8 @@ pub struct BinSpec {
 }
 
 impl Default for BinSpec {
-    /// The bin of `bench-scenes.md`: 0.5 m × 0.4 m, walls 0.2 m, 1 cm walls, 2 cm floor.
+    /// The bin of `benches/README.md` ("Drop scenario"): 0.5 m × 0.4 m, walls 0.2 m, 1 cm
+    /// walls, 2 cm floor.
     fn default() -> Self {
         BinSpec {
             inner_x: 0.5,
@@ -122,7 +123,7 @@ pub struct DropScenario {
 }
 
 impl Default for DropScenario {
-    /// The scenario of `bench-scenes.md`.
+    /// The scenario of `benches/README.md` ("Drop scenario").
     fn default() -> Self {
         DropScenario {
             bin: BinSpec::default(),
@@ -287,10 +288,10 @@ pub fn run_drop(objects: &[DropObject], scenario: &DropScenario, seed: u64) -> R
     })
 }
 
-/// The object mix of the `drop/*` benchmarks (`bench-scenes.md`): object i is a box with
-/// sides U(3, 8) cm (i mod 3 = 0), a cylinder of radius U(2, 4) cm and height U(4, 10) cm
-/// (1), or the convex hull of 30 points uniform in a ball of radius 2.5 cm (2); density
-/// 500 kg/m³, friction 0.5, restitution 0.1.
+/// The object mix of the `drop/*` benchmarks (`benches/README.md`, "Drop scenario"): object
+/// i is a box with sides U(3, 8) cm (i mod 3 = 0), a cylinder of radius U(2, 4) cm and
+/// height U(4, 10) cm (1), or the convex hull of 30 points uniform in a ball of radius
+/// 2.5 cm (2); density 500 kg/m³, friction 0.5, restitution 0.1.
 pub fn bench_objects(n: usize, seed: u64) -> Result<Vec<DropObject>> {
     let mut rng = StdRng::seed_from_u64(seed);
     (0..n)

@@ -40,9 +40,9 @@ pub mod solver;
 pub mod world;
 
 pub use body::{BodyDesc, BodyKind, RigidBody};
-pub use drop::{
-    bench_objects, run_drop, BinSpec, BodyOutcome, DropObject, DropOutcome, DropScenario, DropStats,
-};
+#[doc(hidden)] // the benchmarks' object mix (benches/README.md), not part of the API
+pub use drop::bench_objects;
+pub use drop::{run_drop, BinSpec, BodyOutcome, DropObject, DropOutcome, DropScenario, DropStats};
 pub use params::SimParams;
 pub use shape::{ConvexHull, ConvexShape, Shape, SupportMap};
 pub use world::{BodyId, World};

@@ -1,6 +1,6 @@
-//! The ray-tracing benchmark scene of `bench-scenes.md` (ids `bvh/build_scene30`,
-//! `render/primary_640x480`, `render/stereo_pair_640x480`), shared by the benches, the
-//! example and the tests so they all measure the same work.
+//! The ray-tracing benchmark scene of `benches/README.md` ("Ray-tracing scene"; ids
+//! `bvh/build_scene30`, `render/primary_640x480`, `render/stereo_pair_640x480`), shared by
+//! the benches, the example and the tests so they all measure the same work.
 
 use super::camera::{looking_down, Camera, Intrinsics, StereoRig};
 use super::scene::{ground_plane, Scene};

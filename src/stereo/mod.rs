@@ -1,8 +1,8 @@
 //! Active stereo: cameras, the rig and its dot projector, the BVH ray tracer, scenes of
-//! mesh instances, and the IR renderer (exact depth and labels for the reference camera);
 //! mesh instances, the IR renderer (exact depth and labels for the reference camera),
 //! semi-global matching of rectified pairs and PFM disparity files.
 
+#[doc(hidden)] // the benchmarks' scene (benches/README.md), not part of the API
 pub mod bench_scene;
 pub mod bvh;
 pub mod camera;

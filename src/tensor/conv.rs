@@ -294,7 +294,8 @@ pub fn conv2d_backward(
     })
 }
 
-fn backward_with(
+/// [`conv2d_backward`] with the workspace `ws` (and so its instruction-set path).
+pub(crate) fn backward_with(
     input: &Tensor,
     weight: &Tensor,
     grad_output: &Tensor,

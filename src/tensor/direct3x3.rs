@@ -10,22 +10,24 @@
 //! bounds test and the borders need no special case.
 //!
 //! Blocks of output rows are spread over the pool, each with its own scratch. The AVX2
-//! kernel ([`simd`]) and the generic one compute the same sums in the same order (the
+//! kernel (`tensor::simd::direct3x3`, on the workspace's [`super::simd::Isa`]) and the generic one compute the same sums in the same order (the
 //! generic one without fused rounding); tests check both against direct loops.
 
 use rayon::prelude::*;
 
 use super::im2col::ColGeom;
 use super::row_blocks::RowBlocks;
+#[cfg(target_arch = "x86_64")]
+use super::simd::direct3x3 as simd;
 use super::winograd::{Epilogue, Problem};
 use super::workspace::Workspace;
 
 /// Pixels per strip (one 256-bit vector of f32).
-const STRIP: usize = 8;
+pub(crate) const STRIP: usize = 8;
 /// Output channels per pass.
-const KB: usize = 4;
+pub(crate) const KB: usize = 4;
 /// Strips per pass.
-const SB: usize = 3;
+pub(crate) const SB: usize = 3;
 /// Output rows per block, at most.
 const BLOCK_ROWS: usize = 16;
 
@@ -73,8 +75,8 @@ pub(crate) fn conv3x3(
     let mut by_block = ws.take_slices();
     rb.split_planes(out, p.cout, plane, rb.rows_per_block * w, &mut by_block);
     let wp = padded_width(w);
+    let avx2 = ws.isa().avx2_fma();
     let bufs = ws.buffers(rb.runs, p.cin * (rb.rows_per_block + 2) * wp);
-    let use_simd = simd::available();
     by_block.par_chunks_mut(rb.per_run * p.cout).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(run, (outs, buf))| {
             for (j, planes) in outs.chunks_exact_mut(p.cout).enumerate() {
@@ -85,10 +87,10 @@ pub(crate) fn conv3x3(
                 for k0 in (0..p.cout).step_by(KB) {
                     let kn = KB.min(p.cout - k0);
                     let dst = &mut planes[k0..k0 + kn];
-                    if use_simd {
-                        simd::block(&block, k0, dst);
-                    } else {
-                        generic_block(&block, k0, dst);
+                    match avx2 {
+                        #[cfg(target_arch = "x86_64")]
+                        Some(t) => simd::block(t, &block, k0, dst),
+                        _ => generic_block(&block, k0, dst),
                     }
                 }
             }
@@ -134,6 +136,7 @@ pub(crate) fn weight_grad(x: &[f32], gout: &[f32], p: Problem, dw: &mut [f32], w
     let wp = padded_width(w);
     let mut parts_buf = ws.take(0, rb.blocks * n_w);
     let parts = &mut parts_buf[..rb.blocks * n_w];
+    let avx2 = ws.isa().avx2_fma();
     let bufs = ws.buffers(rb.runs, p.cin * (rb.rows_per_block + 2) * wp);
     parts.par_chunks_mut(rb.per_run * n_w).zip(bufs.par_iter_mut()).enumerate().for_each(
         |(run, (parts, buf))| {
@@ -143,10 +146,10 @@ pub(crate) fn weight_grad(x: &[f32], gout: &[f32], p: Problem, dw: &mut [f32], w
                 fill_band(&x[n * p.cin * plane..][..p.cin * plane], &p, y0, rows, wp, band);
                 let grads = &gout[(n * p.cout * h + y0) * w..];
                 let sizes = (rows, wp, w, plane);
-                if simd::available() {
-                    simd::weight_grad_block(band, sizes, grads, (p.cin, p.cout), part);
-                } else {
-                    weight_grad_block(band, sizes, grads, (p.cin, p.cout), part);
+                match avx2 {
+                    #[cfg(target_arch = "x86_64")]
+                    Some(t) => simd::weight_grad_block(t, band, sizes, grads, (p.cin, p.cout), part),
+                    _ => weight_grad_block(band, sizes, grads, (p.cin, p.cout), part),
                 }
             }
         },
@@ -229,32 +232,32 @@ fn fill_band(image: &[f32], p: &Problem, y0: usize, rows: usize, wp: usize, band
 /// What every pass over one block of output rows reads.
 pub(crate) struct Block<'a> {
     /// `[Cin, rows + 2, wp]`: the padded input rows ([`fill_band`]).
-    band: &'a [f32],
-    rows: usize,
-    wp: usize,
-    w: usize,
-    cin: usize,
-    weight: &'a [f32],
-    epilogue: Epilogue<'a>,
+    pub(crate) band: &'a [f32],
+    pub(crate) rows: usize,
+    pub(crate) wp: usize,
+    pub(crate) w: usize,
+    pub(crate) cin: usize,
+    pub(crate) weight: &'a [f32],
+    pub(crate) epilogue: Epilogue<'a>,
 }
 
 impl Block<'_> {
     /// The weight of output channel `k`, input channel `c`, tap `t` (`3 ky + kx`).
     #[inline(always)]
-    fn weight(&self, k: usize, c: usize, t: usize) -> f32 {
+    pub(crate) fn weight(&self, k: usize, c: usize, t: usize) -> f32 {
         self.weight[(k * self.cin + c) * 9 + t]
     }
 
     /// Padded input row `r` (band-local, so output row `r` reads rows `r .. r + 3`) of
     /// channel `c`.
     #[inline(always)]
-    fn row(&self, c: usize, r: usize) -> &[f32] {
+    pub(crate) fn row(&self, c: usize, r: usize) -> &[f32] {
         &self.band[(c * (self.rows + 2) + r) * self.wp..][..self.wp]
     }
 
     /// `relu?(v + bias[k])`.
     #[inline(always)]
-    fn finish(&self, k: usize, v: f32) -> f32 {
+    pub(crate) fn finish(&self, k: usize, v: f32) -> f32 {
         let v = v + self.epilogue.bias.map_or(0.0, |b| b[k]);
         if self.epilogue.relu {
             v.max(0.0)
@@ -304,226 +307,10 @@ fn generic_block(b: &Block, k0: usize, dst: &mut [&mut [f32]]) {
     }
 }
 
-#[cfg(not(target_arch = "x86_64"))]
-mod simd {
-    pub(crate) fn available() -> bool {
-        false
-    }
-
-    pub(crate) fn block(_: &super::Block, _: usize, _: &mut [&mut [f32]]) {
-        unreachable!("available() is false off x86-64")
-    }
-
-    pub(crate) fn weight_grad_block(
-        _: &[f32],
-        _: (usize, usize, usize, usize),
-        _: &[f32],
-        _: (usize, usize),
-        _: &mut [f32],
-    ) {
-        unreachable!("available() is false off x86-64")
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-mod simd {
-    //! The AVX2 + FMA kernel. Unsafe code is limited to unaligned 8-float loads from rows
-    //! whose length is checked before the loop that reads them, and to calling
-    //! `#[target_feature]` functions after [`available`] confirmed AVX2 and FMA.
-    #![allow(unsafe_code)] // reason: a measured SIMD kernel; every unsafe entry has a SAFETY note
-
-    use std::arch::x86_64::*;
-
-    use super::{Block, KB, SB, STRIP};
-
-    /// In unit tests, forces the generic kernel (to check it against this one).
-    #[cfg(test)]
-    pub(super) static GENERIC_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-    /// Whether the SIMD kernel can run on this CPU.
-    pub(crate) fn available() -> bool {
-        #[cfg(test)]
-        if GENERIC_ONLY.load(std::sync::atomic::Ordering::SeqCst) {
-            return false;
-        }
-        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
-    }
-
-    /// [`super::generic_block`] with AVX2 + FMA. Callers check [`available`].
-    pub(crate) fn block(b: &Block, k0: usize, dst: &mut [&mut [f32]]) {
-        // SAFETY: `available()` was checked by the caller: the CPU has AVX2 and FMA.
-        unsafe {
-            match dst.len() {
-                4 => rows::<4>(b, k0, dst),
-                3 => rows::<3>(b, k0, dst),
-                2 => rows::<2>(b, k0, dst),
-                _ => rows::<1>(b, k0, dst),
-            }
-        }
-    }
-
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn rows<const K: usize>(b: &Block, k0: usize, dst: &mut [&mut [f32]]) {
-        let strips = b.w.div_ceil(STRIP);
-        for r in 0..b.rows {
-            let mut s0 = 0;
-            while s0 + SB <= strips {
-                let acc = pass::<K, SB>(b, k0, r, s0);
-                store(b, k0, r, s0, &acc, dst);
-                s0 += SB;
-            }
-            match strips - s0 {
-                2 => store(b, k0, r, s0, &pass::<K, 2>(b, k0, r, s0), dst),
-                1 => store(b, k0, r, s0, &pass::<K, 1>(b, k0, r, s0), dst),
-                _ => {}
-            }
-        }
-    }
-
-    /// The sums of `K` output channels from `k0` over `S` strips from strip `s0` of output
-    /// row `r`.
-    #[inline]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn pass<const K: usize, const S: usize>(
-        b: &Block,
-        k0: usize,
-        r: usize,
-        s0: usize,
-    ) -> [[__m256; S]; K] {
-        debug_assert!(K <= KB && S <= SB);
-        let mut acc = [[_mm256_setzero_ps(); S]; K];
-        let x0 = s0 * STRIP;
-        for c in 0..b.cin {
-            let w = &b.weight[(k0 * b.cin + c) * 9..];
-            for ky in 0..3 {
-                let row = b.row(c, r + ky);
-                // the last load of this pass reads row[x0 + 2 + (S − 1)·8 ..][..8]
-                assert!(x0 + S * STRIP + 2 <= row.len());
-                for kx in 0..3 {
-                    let mut v = [_mm256_setzero_ps(); S];
-                    for (s, v) in v.iter_mut().enumerate() {
-                        // SAFETY: x0 + s·8 + kx + 8 ≤ x0 + S·8 + 2 ≤ row.len() (asserted above).
-                        *v = _mm256_loadu_ps(row.as_ptr().add(x0 + s * STRIP + kx));
-                    }
-                    for (k, acc) in acc.iter_mut().enumerate() {
-                        let wt = _mm256_set1_ps(w[k * b.cin * 9 + 3 * ky + kx]);
-                        for (a, &v) in acc.iter_mut().zip(&v) {
-                            *a = _mm256_fmadd_ps(wt, v, *a);
-                        }
-                    }
-                }
-            }
-        }
-        acc
-    }
-
-    /// [`super::weight_grad_block`] with AVX2 + FMA. Callers check [`available`].
-    pub(crate) fn weight_grad_block(
-        band: &[f32],
-        sizes: (usize, usize, usize, usize),
-        grads: &[f32],
-        channels: (usize, usize),
-        part: &mut [f32],
-    ) {
-        // SAFETY: `available()` was checked by the caller: the CPU has AVX2 and FMA.
-        unsafe { weight_grad_impl(band, sizes, grads, channels, part) }
-    }
-
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn weight_grad_impl(
-        band: &[f32],
-        (rows, wp, w, plane): (usize, usize, usize, usize),
-        grads: &[f32],
-        (cin, cout): (usize, usize),
-        part: &mut [f32],
-    ) {
-        let full = w / STRIP * STRIP;
-        for k0 in (0..cout).step_by(KB) {
-            let kn = KB.min(cout - k0);
-            for c in 0..cin {
-                for ky in 0..3 {
-                    let mut acc = [[_mm256_setzero_ps(); 3]; KB];
-                    let mut tail = [[0.0f32; 3]; KB];
-                    for r in 0..rows {
-                        let v = &band[(c * (rows + 2) + r + ky) * wp..][..wp];
-                        // channels past `kn` repeat the last one; their sums are dropped
-                        let g: [&[f32]; KB] =
-                            std::array::from_fn(|k| &grads[(k0 + k.min(kn - 1)) * plane + r * w..][..w]);
-                        // the last loads read v[full − 8 + 2 ..][..8] and g[k][full − 8 ..][..8]
-                        assert!(full + 2 <= v.len());
-                        let mut s = 0;
-                        while s < full {
-                            // SAFETY: s + 8 ≤ full ≤ w = g[k].len(), and s + kx + 8 ≤ full + 2 ≤ v.len().
-                            let vs = [0, 1, 2].map(|kx| _mm256_loadu_ps(v.as_ptr().add(s + kx)));
-                            for (acc_k, g_k) in acc.iter_mut().zip(&g) {
-                                let gs = _mm256_loadu_ps(g_k.as_ptr().add(s));
-                                for (a, &x) in acc_k.iter_mut().zip(&vs) {
-                                    *a = _mm256_fmadd_ps(gs, x, *a);
-                                }
-                            }
-                            s += STRIP;
-                        }
-                        for xx in full..w {
-                            for (tail_k, g_k) in tail.iter_mut().zip(&g) {
-                                for (t, kx) in tail_k.iter_mut().zip(0..3) {
-                                    *t += g_k[xx] * v[xx + kx];
-                                }
-                            }
-                        }
-                    }
-                    for k in 0..kn {
-                        for kx in 0..3 {
-                            let mut lanes = [0.0f32; STRIP];
-                            // SAFETY: `lanes` holds 8 writable f32.
-                            _mm256_storeu_ps(lanes.as_mut_ptr(), acc[k][kx]);
-                            part[((k0 + k) * cin + c) * 9 + 3 * ky + kx] =
-                                lanes.iter().sum::<f32>() + tail[k][kx];
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// Bias, ReLU and the store of one pass's sums into row `r` of the `K` planes `dst`.
-    #[inline]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn store<const K: usize, const S: usize>(
-        b: &Block,
-        k0: usize,
-        r: usize,
-        s0: usize,
-        acc: &[[__m256; S]; K],
-        dst: &mut [&mut [f32]],
-    ) {
-        for (k, (acc, out)) in acc.iter().zip(dst.iter_mut()).enumerate() {
-            let bias = _mm256_set1_ps(b.epilogue.bias.map_or(0.0, |bias| bias[k0 + k]));
-            let out_row = &mut out[r * b.w..(r + 1) * b.w];
-            for (s, &a) in acc.iter().enumerate() {
-                let mut v = _mm256_add_ps(a, bias);
-                if b.epilogue.relu {
-                    v = _mm256_max_ps(v, _mm256_setzero_ps());
-                }
-                let x0 = (s0 + s) * STRIP;
-                if x0 + STRIP <= b.w {
-                    let o = &mut out_row[x0..x0 + STRIP];
-                    // SAFETY: `o` holds 8 writable f32; storeu needs no alignment.
-                    _mm256_storeu_ps(o.as_mut_ptr(), v);
-                } else {
-                    let mut lane = [0.0f32; STRIP];
-                    // SAFETY: `lane` holds 8 writable f32.
-                    _mm256_storeu_ps(lane.as_mut_ptr(), v);
-                    out_row[x0..].copy_from_slice(&lane[..b.w - x0]);
-                }
-            }
-        }
-    }
-}
-
-#[cfg(all(test, target_arch = "x86_64"))]
+#[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::atomic::Ordering;
+    use crate::tensor::simd::Isa;
 
     /// Direct loops in f64.
     fn naive(x: &[f32], weight: &[f32], p: &Problem, bias: Option<&[f32]>, relu: bool) -> Vec<f32> {
@@ -553,11 +340,6 @@ mod tests {
         out
     }
 
-    /// Held by every test that sets or depends on `simd::GENERIC_ONLY`, a process-wide
-    /// switch: without it a test comparing two runs bit for bit could see one run on each
-    /// kernel while another test flips the switch.
-    static KERNEL_SWITCH: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
     fn values(len: usize, seed: usize) -> Vec<f32> {
         (0..len).map(|i| (((i + seed) * 7919 % 2003) as f32 / 1001.5) - 1.0).collect()
     }
@@ -566,11 +348,9 @@ mod tests {
     /// channel counts that are and are not multiples of 4, batch 1 and several.
     #[test]
     fn both_kernels_match_direct_loops() {
-        let _switch = KERNEL_SWITCH.lock().unwrap_or_else(|e| e.into_inner());
         let cases =
             [(1, 3, 8, 7, 17), (2, 8, 8, 20, 48), (3, 5, 3, 1, 9), (1, 8, 16, 5, 8), (2, 16, 6, 9, 26)];
-        for generic in [false, true] {
-            simd::GENERIC_ONLY.store(generic, Ordering::SeqCst);
+        for isa in Isa::all() {
             for (i, &(batch, cin, cout, h, w)) in cases.iter().enumerate() {
                 let p = Problem { batch, cin, cout, h, w, padding: (1, 1) };
                 let x = values(batch * cin * h * w, i);
@@ -579,19 +359,17 @@ mod tests {
                 for (b, relu) in [(None, false), (Some(&bias[..]), true)] {
                     let want = naive(&x, &wt, &p, b, relu);
                     let mut out = vec![f32::NAN; want.len()];
-                    conv3x3(&x, &wt, p, &mut out, &mut Workspace::new(), Epilogue { bias: b, relu });
+                    conv3x3(&x, &wt, p, &mut out, &mut Workspace::with_isa(isa), Epilogue { bias: b, relu });
                     let err = out.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-                    assert!(err < 1e-4, "generic {generic}, case {i}, relu {relu}: max error {err}");
+                    assert!(err < 1e-4, "{}, case {i}, relu {relu}: max error {err}", isa.name());
                 }
             }
         }
-        simd::GENERIC_ONLY.store(false, Ordering::SeqCst);
     }
 
     /// The gradients against f64 direct loops: `Σ gout · ∂y/∂x` and `Σ gout · ∂y/∂w`.
     #[test]
     fn gradients_match_direct_loops() {
-        let _switch = KERNEL_SWITCH.lock().unwrap_or_else(|e| e.into_inner());
         let cases = [(1, 3, 8, 7, 17), (2, 8, 8, 20, 48), (3, 5, 3, 1, 9), (2, 8, 16, 37, 26)];
         for (i, &(batch, cin, cout, h, w)) in cases.iter().enumerate() {
             let p = Problem { batch, cin, cout, h, w, padding: (1, 1) };
@@ -620,9 +398,8 @@ mod tests {
                     }
                 }
             }
-            for generic in [false, true] {
-                simd::GENERIC_ONLY.store(generic, Ordering::SeqCst);
-                let mut ws = Workspace::new();
+            for isa in Isa::all() {
+                let mut ws = Workspace::with_isa(isa);
                 let mut gin = vec![f32::NAN; x.len()];
                 input_grad(&gout, &wt, p, &mut gin, &mut ws);
                 let mut dw = vec![f32::NAN; wt.len()];
@@ -636,27 +413,28 @@ mod tests {
                         .fold(0.0, f64::max);
                     assert!(
                         err / peak < 1e-5,
-                        "case {i}, generic {generic}: {name} gradient error {err} (peak {peak})"
+                        "case {i}, {}: {name} gradient error {err} (peak {peak})",
+                        isa.name()
                     );
                 }
             }
-            simd::GENERIC_ONLY.store(false, Ordering::SeqCst);
         }
     }
 
     #[test]
     fn the_weight_gradient_does_not_depend_on_the_thread_count() {
-        let _switch = KERNEL_SWITCH.lock().unwrap_or_else(|e| e.into_inner());
         let p = Problem { batch: 2, cin: 8, cout: 8, h: 40, w: 33, padding: (1, 1) };
         let x = values(2 * 8 * 40 * 33, 5);
         let gout = values(2 * 8 * 40 * 33, 6);
-        let run = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let mut dw = vec![0.0f32; 8 * 8 * 9];
-            pool.install(|| weight_grad(&x, &gout, p, &mut dw, &mut Workspace::new()));
-            dw.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-        };
-        assert_eq!(run(1), run(2));
-        assert_eq!(run(1), run(3));
+        for isa in Isa::all() {
+            let run = |threads| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let mut dw = vec![0.0f32; 8 * 8 * 9];
+                pool.install(|| weight_grad(&x, &gout, p, &mut dw, &mut Workspace::with_isa(isa)));
+                dw.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            };
+            assert_eq!(run(1), run(2), "{}", isa.name());
+            assert_eq!(run(1), run(3), "{}", isa.name());
+        }
     }
 }

@@ -12,7 +12,9 @@ use rayon::prelude::*;
 use super::gemm::{gemm, Parallelism};
 use super::im2col::ColGeom;
 use super::row_blocks::RowBlocks;
-use super::winograd_simd as simd;
+#[cfg(target_arch = "x86_64")]
+use super::simd::winograd as simd;
+use super::simd::Isa;
 use super::winograd_tiles::{input_tile, kernel_tile, output_tile, TileDst, Tiling, F2, F4, LANES};
 use super::workspace::{aligned_mut, Workspace, ALIGN_PAD};
 
@@ -121,6 +123,7 @@ pub(crate) fn round_up(v: usize, to: usize) -> usize {
 /// the forward `[Cin=k, Cout=c, 3, 3]` kernel of which we want the adjoint: rotate by 180°
 /// and swap the channel roles.
 fn weight_transform<const M: usize, const A: usize, T: Tiling<M, A>>(
+    isa: Isa,
     weight: &[f32],
     flipped: bool,
     p: &Problem,
@@ -128,12 +131,14 @@ fn weight_transform<const M: usize, const A: usize, T: Tiling<M, A>>(
     kp: usize,
     u: &mut [f32],
 ) {
-    if simd::available() {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(t) = isa.avx2_fma() {
         if cp != p.cin {
             u[..A * A * cp * kp].fill(0.0);
         }
-        return simd::weight_transform::<A>(&T::G, weight, flipped, (p.cin, p.cout), (cp, kp), u);
+        return simd::weight_transform::<A>(t, &T::G, weight, flipped, (p.cin, p.cout), (cp, kp), u);
     }
+    let _ = isa;
     if cp != p.cin || kp != p.cout {
         u[..A * A * cp * kp].fill(0.0);
     }
@@ -184,6 +189,7 @@ fn band_rows<const M: usize, const A: usize>(
 /// `scratch` just before they are transformed, so they are read back from cache, not
 /// memory. Returns the band, its row count, and the image row of its first row.
 pub(crate) fn band<'s, const M: usize, const A: usize>(
+    isa: Isa,
     x: &[f32],
     n: usize,
     p: &Problem,
@@ -196,7 +202,7 @@ pub(crate) fn band<'s, const M: usize, const A: usize>(
     let rows = &mut scratch[..(y_hi - y_lo) * w * cp];
     for (r, row) in rows.chunks_exact_mut(w * cp).enumerate() {
         let y = y_lo + r;
-        to_channels_innermost(|c| &x[((n * p.cin + c) * h + y) * w..][..w], p.cin, w, cp, row);
+        to_channels_innermost(isa, |c| &x[((n * p.cin + c) * h + y) * w..][..w], p.cin, w, cp, row);
     }
     (rows, y_hi - y_lo, y_lo)
 }
@@ -225,7 +231,8 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
     let (ty, tx) = (ho.div_ceil(M), wo.div_ceil(M));
     let mut u_buf = ws.take(0, A * A * cp * kp + ALIGN_PAD);
     let u = aligned_mut(&mut u_buf, A * A * cp * kp);
-    weight_transform::<M, A, T>(weight, flipped, &p, cp, kp, u);
+    let isa = ws.isa();
+    weight_transform::<M, A, T>(isa, weight, flipped, &p, cp, kp, u);
 
     // blocks of tile rows; each block gets, per output plane, the band of rows it covers
     let rb = RowBlocks::new(p.batch, ty, rows_per_block(p.batch, ty, tx));
@@ -247,12 +254,12 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
                 let (n, ty0, tile_rows) = rb.locate(run, j);
                 let ty1 = ty0 + tile_rows;
                 let tiles = tile_rows * tx;
-                let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
+                let (image, rows, y_off) = band::<M, A>(isa, x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
                 for t in 0..tiles {
                     let (tyy, txx) = (ty0 + t / tx, t % tx);
                     let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;
                     let x0 = (txx * M) as isize - p.padding.1 as isize;
-                    input_tile::<M, A, T>(image, rows, w, cp, (y0, x0), vbuf, t, tiles);
+                    input_tile::<M, A, T>(isa, image, rows, w, cp, (y0, x0), vbuf, t, tiles);
                 }
                 for xi in 0..A * A {
                     let vx = &vbuf[xi * tiles * cp..][..tiles * cp];
@@ -272,7 +279,7 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
                     let (row, txx) = (t / tx, t % tx);
                     dst.at = (row * M, txx * M);
                     dst.size = (M.min(ho - (ty0 + row) * M), M.min(wo - txx * M));
-                    output_tile::<M, A, T>(mbuf, t, tiles, kp, &mut dst);
+                    output_tile::<M, A, T>(isa, mbuf, t, tiles, kp, &mut dst);
                 }
             }
         },
@@ -285,6 +292,7 @@ pub(crate) fn run_planes<const M: usize, const A: usize, T: Tiling<M, A>>(
 /// into `row` (`w × cp`, channels `cin..cp` zero): per block of `LANES` channels, each
 /// pixel's lane is gathered from the block's planes and stored whole.
 pub(crate) fn to_channels_innermost<'a>(
+    isa: Isa,
     plane: impl Fn(usize) -> &'a [f32],
     cin: usize,
     w: usize,
@@ -297,12 +305,14 @@ pub(crate) fn to_channels_innermost<'a>(
         let planes: [&[f32]; LANES] =
             std::array::from_fn(|c| if c < cn { &plane(cb + c)[..w] } else { empty });
         let mut done = 0;
-        if cn == LANES && simd::available() {
+        #[cfg(target_arch = "x86_64")]
+        if let (LANES, Some(t)) = (cn, isa.avx2_fma()) {
             while done + LANES <= w {
-                simd::transpose_block(&planes, done, row, cp, cb);
+                simd::transpose_block(t, &planes, done, row, cp, cb);
                 done += LANES;
             }
         }
+        let _ = isa;
         for (x, px) in row.chunks_exact_mut(cp).take(w).enumerate().skip(done) {
             let lane = &mut px[cb..cb + LANES];
             if cn == LANES {

@@ -5,7 +5,9 @@
 //! channels at a time so the loops over a lane vectorise; the transform matrices are
 //! associated constants so the compiler folds their zeros and ones away.
 
-use super::winograd_simd as simd;
+#[cfg(target_arch = "x86_64")]
+use super::simd::winograd as simd;
+use super::simd::Isa;
 
 /// Channels processed together (one AVX-512 register of f32).
 pub(crate) const LANES: usize = 16;
@@ -16,7 +18,7 @@ type Lane = [f32; LANES];
 pub(crate) trait Tiling<const M: usize, const A: usize> {
     /// Kernel transform `G` (α × 3).
     const G: [[f32; 3]; A];
-    /// Whether the AVX2 kernels of `winograd_simd` compute this variant's tiles.
+    /// Whether the AVX2 kernels of `simd::winograd` compute this variant's tiles.
     const SIMD: bool = false;
     /// `Bᵀ · d` along one axis, lane-wise (hand-factored: the matrix has many repeats).
     fn bt(d: &[Lane; A]) -> [Lane; A];
@@ -147,6 +149,7 @@ pub(crate) fn kernel_tile<const M: usize, const A: usize, T: Tiling<M, A>>(g: &[
 #[allow(clippy::too_many_arguments)] // reason: a kernel on plain slices and their geometry
 #[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
+    isa: Isa,
     image: &[f32],
     h: usize,
     w: usize,
@@ -156,9 +159,11 @@ pub(crate) fn input_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     tile: usize,
     tiles: usize,
 ) {
-    if T::SIMD && simd::available() {
-        return simd::input_tile_f4(image, h, w, cp, (y0, x0), v, tile, tiles);
+    #[cfg(target_arch = "x86_64")]
+    if let (true, Some(t)) = (T::SIMD, isa.avx2_fma()) {
+        return simd::input_tile_f4(t, image, h, w, cp, (y0, x0), v, tile, tiles);
     }
+    let _ = isa;
     let inside = |y: isize, x: isize| y >= 0 && y < h as isize && x >= 0 && x < w as isize;
     for cc in (0..cp).step_by(LANES) {
         let load = |j: usize, l: usize| -> Lane {
@@ -198,15 +203,18 @@ pub(crate) struct TileDst<'a, 'b> {
 /// the channel planes of `dst` (NCHW), with bias and ReLU fused.
 #[allow(clippy::needless_range_loop)] // reason: i picks row i of every column
 pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
+    isa: Isa,
     m_buf: &[f32],
     tile: usize,
     tiles: usize,
     kp: usize,
     dst: &mut TileDst,
 ) {
-    if T::SIMD && simd::available() {
-        return simd::output_tile_f4(m_buf, tile, tiles, kp, dst);
+    #[cfg(target_arch = "x86_64")]
+    if let (true, Some(t)) = (T::SIMD, isa.avx2_fma()) {
+        return simd::output_tile_f4(t, m_buf, tile, tiles, kp, dst);
     }
+    let _ = isa;
     let (rows, cols_in) = dst.size;
     let (y0, x0) = dst.at;
     let channels = dst.planes.len();
@@ -259,6 +267,7 @@ pub(crate) fn output_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
 #[allow(clippy::needless_range_loop)] // reason: a picks row a of every column
 #[allow(clippy::too_many_arguments)] // reason: a kernel on plain slices and their geometry
 pub(crate) fn grad_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
+    isa: Isa,
     grad: &[f32],
     ho: usize,
     wo: usize,
@@ -268,9 +277,11 @@ pub(crate) fn grad_tile<const M: usize, const A: usize, T: Tiling<M, A>>(
     tile: usize,
     tiles: usize,
 ) {
-    if T::SIMD && simd::available() {
-        return simd::grad_tile_f4(grad, ho, wo, kp, (y0, x0), mbar, tile, tiles);
+    #[cfg(target_arch = "x86_64")]
+    if let (true, Some(t)) = (T::SIMD, isa.avx2_fma()) {
+        return simd::grad_tile_f4(t, grad, ho, wo, kp, (y0, x0), mbar, tile, tiles);
     }
+    let _ = isa;
     for kc in (0..kp).step_by(LANES) {
         let mut d = [[[0.0f32; LANES]; M]; M];
         for (i, drow) in d.iter_mut().enumerate().take(ho.saturating_sub(y0)) {

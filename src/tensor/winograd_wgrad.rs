@@ -9,11 +9,12 @@
 use rayon::prelude::*;
 
 use super::gemm::{gemm, Parallelism};
+#[cfg(target_arch = "x86_64")]
+use super::simd::winograd as simd;
 use super::winograd::{
     band, band_len, input_grad_problem, round_up, rows_per_block, run_planes, Epilogue, Problem,
     WinogradVariant,
 };
-use super::winograd_simd as simd;
 use super::winograd_tiles::{grad_tile, input_tile, kernel_grad, Tiling, F2, F4, LANES};
 use super::workspace::{aligned, aligned_mut, Workspace, ALIGN_PAD};
 
@@ -64,6 +65,7 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
     let gp = Problem { cin: p.cout, h: ho, w: wo, padding: (0, 0), ..p };
     let g_len = band_len::<M, M>(rows_per_block, wo, kp);
     let scratch = du_len + v_len + m_len + x_len + g_len;
+    let isa = ws.isa();
     let bufs = ws.buffers(groups, scratch + ALIGN_PAD);
     bufs.par_iter_mut().enumerate().for_each(|(gi, buf)| {
         let (du, rest) = aligned_mut(buf, scratch).split_at_mut(du_len);
@@ -75,14 +77,24 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
             let ty0 = g * rows_per_block;
             let tiles = ((ty0 + rows_per_block).min(ty) - ty0) * tx;
             let ty1 = (ty0 + rows_per_block).min(ty);
-            let (image, rows, y_off) = band::<M, A>(x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
-            let (grad, grad_rows, g_off) = band::<M, M>(grad_out, n, &gp, kp, (ty0, ty1), &mut gbuf[..]);
+            let (image, rows, y_off) = band::<M, A>(isa, x, n, &p, cp, (ty0, ty1), &mut xbuf[..]);
+            let (grad, grad_rows, g_off) = band::<M, M>(isa, grad_out, n, &gp, kp, (ty0, ty1), &mut gbuf[..]);
             for t in 0..tiles {
                 let (tyy, txx) = (ty0 + t / tx, t % tx);
                 let y0 = (tyy * M) as isize - (p.padding.0 + y_off) as isize;
                 let x0 = (txx * M) as isize - p.padding.1 as isize;
-                input_tile::<M, A, T>(image, rows, w, cp, (y0, x0), vbuf, t, tiles);
-                grad_tile::<M, A, T>(grad, grad_rows, wo, kp, (tyy * M - g_off, txx * M), mbuf, t, tiles);
+                input_tile::<M, A, T>(isa, image, rows, w, cp, (y0, x0), vbuf, t, tiles);
+                grad_tile::<M, A, T>(
+                    isa,
+                    grad,
+                    grad_rows,
+                    wo,
+                    kp,
+                    (tyy * M - g_off, txx * M),
+                    mbuf,
+                    t,
+                    tiles,
+                );
             }
             for xi in 0..A * A {
                 let mx = &mbuf[xi * tiles * kp..][..tiles * kp];
@@ -103,18 +115,20 @@ fn run<const M: usize, const A: usize, T: Tiling<M, A>>(
         }
     });
     let parts: Vec<&[f32]> = bufs[..groups].iter().map(|b| aligned(b, du_len)).collect();
-    if simd::available() {
-        simd::kernel_grads::<A>(&T::G, &parts, (p.cin, p.cout), (cp, kp), dw);
-    } else {
-        let mut du = [[0.0f32; A]; A];
-        let mut g = [0.0f32; 9];
-        for k in 0..p.cout {
-            for c in 0..p.cin {
-                for (xi, v) in du.iter_mut().flatten().enumerate() {
-                    *v = parts.iter().map(|b| b[(xi * kp + k) * cp + c]).sum();
+    match isa.avx2_fma() {
+        #[cfg(target_arch = "x86_64")]
+        Some(t) => simd::kernel_grads::<A>(t, &T::G, &parts, (p.cin, p.cout), (cp, kp), dw),
+        _ => {
+            let mut du = [[0.0f32; A]; A];
+            let mut g = [0.0f32; 9];
+            for k in 0..p.cout {
+                for c in 0..p.cin {
+                    for (xi, v) in du.iter_mut().flatten().enumerate() {
+                        *v = parts.iter().map(|b| b[(xi * kp + k) * cp + c]).sum();
+                    }
+                    kernel_grad::<M, A, T>(&du, &mut g);
+                    dw[(k * p.cin + c) * 9..][..9].copy_from_slice(&g);
                 }
-                kernel_grad::<M, A, T>(&du, &mut g);
-                dw[(k * p.cin + c) * 9..][..9].copy_from_slice(&g);
             }
         }
     }

@@ -1,20 +1,40 @@
 //! [`Workspace`]: reusable scratch buffers so inference loops do not allocate.
 
+use super::simd::Isa;
+
 /// Scratch memory for the convolution kernels (im2col columns, Winograd tiles), one
 /// buffer per parallel worker. Buffers grow on demand and never shrink, so after the
-/// first call at the largest shape, later calls allocate nothing.
-#[derive(Debug, Default)]
+/// first call at the largest shape, later calls allocate nothing. It also carries the
+/// instruction-set path its convolutions run on ([`Isa`]; detected by default).
+#[derive(Debug)]
 pub struct Workspace {
+    isa: Isa,
     buffers: Vec<Vec<f32>>,
     slots: Vec<Vec<f32>>,
     /// The allocation behind [`Workspace::take_slices`], always empty between calls.
     slices: Vec<&'static mut [f32]>,
 }
 
+impl Default for Workspace {
+    fn default() -> Self {
+        Workspace::with_isa(Isa::detected())
+    }
+}
+
 impl Workspace {
-    /// An empty workspace.
+    /// An empty workspace on the detected path ([`Isa::detected`]).
     pub fn new() -> Self {
         Workspace::default()
+    }
+
+    /// An empty workspace whose convolutions take the path `isa`.
+    pub fn with_isa(isa: Isa) -> Self {
+        Workspace { isa, buffers: Vec::new(), slots: Vec::new(), slices: Vec::new() }
+    }
+
+    /// The instruction-set path of this workspace's convolutions.
+    pub fn isa(&self) -> Isa {
+        self.isa
     }
 
     /// `count` buffers of at least `len` elements each (contents unspecified).

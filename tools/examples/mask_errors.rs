@@ -1,6 +1,6 @@
 //! Where a model's masks go wrong, on one most-interior click per graspable instance of a
 //! dataset (the clicks `pileseg eval model` makes), and whether post-processing the mask
-//! helps (docs/training.md, finding 11).
+//! helps (`docs/research-log.md`, finding 11).
 //!
 //! `cargo run --release --example mask_errors -- MODEL DATASET [SCENES]`
 //!

@@ -1,7 +1,7 @@
 //! Renders a pile in the bin with the default sensor and writes `left.png`, `right.png`,
 //! `depth.png` (colourized exact depth) and `labels.png` (colourized instance labels).
 //!
-//! `cargo run --release --example render -- [OUT_DIR] [SEED] [N_OBJECTS]` (defaults `.`, 1,
+//! `cargo run --release --example 05_render -- [OUT_DIR] [SEED] [N_OBJECTS]` (defaults `.`, 1,
 //! 25). Without the simulation, objects are stacked on the floor by their bounding boxes.
 
 use pileseg::geom::{

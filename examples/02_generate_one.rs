@@ -1,5 +1,5 @@
 //! Generates one scene and prints its stage times: `cargo run --release --example
-//! generate_one -- [WIDTH HEIGHT OBJECTS SEED]`.
+//! 02_generate_one -- [WIDTH HEIGHT OBJECTS SEED]`.
 
 use pileseg::data::{GeneratorConfig, SceneGenerator};
 

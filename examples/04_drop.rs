@@ -1,6 +1,6 @@
 //! Drops the benchmark object mix into the bin and writes the final poses as JSON.
 //!
-//! `cargo run --release --example drop -- [N] [SEED] [OUT.json]` (defaults 10, 12345,
+//! `cargo run --release --example 04_drop -- [N] [SEED] [OUT.json]` (defaults 10, 12345,
 //! `drop_poses.json`), then prints a one-line summary.
 
 use pileseg::sim::drop::bench_objects;

@@ -1,7 +1,8 @@
-//! Semi-global matching on a rendered pair: the bench scene of `bench-scenes.md` seen by
-//! the bench rig, matched with the default parameters, scored against the exact depth.
+//! Semi-global matching on a rendered pair: the bench scene of `benches/README.md`
+//! ("Ray-tracing scene") seen by the bench rig, matched with the default parameters,
+//! scored against the exact depth.
 //!
-//! `cargo run --release --example sgm_rendered -- [OUT_DIR] [SEED] [WIDTH HEIGHT]`
+//! `cargo run --release --example 06_sgm_rendered -- [OUT_DIR] [SEED] [WIDTH HEIGHT]`
 //! (defaults: no files, seed 7, 640×480). With `OUT_DIR` it writes `left.png`,
 //! `right.png`, `gt.pfm` (exact disparity, `inf` = no surface) and `disp.pfm`, the pair
 //! `tools/sgm_compare.py` compares with OpenCV. Prints density, bad-2.0 and the fraction

@@ -10,7 +10,7 @@
 //!
 //! On the held-out multi-object set: 160×120 gives 0.924 at 0.5 and 0.884 at 0.8 (below
 //! the 0.89 target, the reason for the Segmenter's order); the shipped 160×128 gives 0.936
-//! and 0.889; 320×256 gives 1.000 and 0.974 (docs/training.md).
+//! and 0.889; 320×256 gives 1.000 and 0.974 (`docs/research-log.md`).
 
 use pileseg::data::folder::scene_dirs;
 use pileseg::data::read_scene;

@@ -1,5 +1,5 @@
 //! Reads a dataset made by `pileseg generate`, validating every scene, and prints what a
-//! training loop would use: `cargo run --release --example read_dataset -- DIR`.
+//! training loop would use: `cargo run --release --example 03_read_dataset -- DIR`.
 
 use pileseg::data::seeds::{interior_clicks, sample_click};
 use pileseg::data::Dataset;

@@ -1,7 +1,8 @@
-//! The benchmark U-Net of `bench-unet.md`, generalised to any depth and widths: per level
-//! two 3×3 convolutions with ReLU, 2×2 max-pooling down, 2×2 stride-2 transposed
-//! convolutions up with skip concatenation, and a 1×1 head (channel 0 contour logits,
-//! channel 1 mask logits). The default config is exactly the benchmark network.
+//! A U-Net of any depth and widths, by default the network of the `bench_unet/*`
+//! benchmarks (`benches/README.md`, "bench-unet"): per level two 3×3 convolutions with
+//! ReLU, 2×2 max-pooling down, 2×2 stride-2 transposed convolutions up with skip
+//! concatenation, and a 1×1 head (channel 0 contour logits, channel 1 mask logits). The
+//! default config is exactly the benchmark network.
 //!
 //! Parameter names match the PyTorch module of `tools/golden_unet.py`:
 //! `enc{l}.0/.2` (the two convolutions of encoder level `l`, 1-based), `up{l}.up` (the
