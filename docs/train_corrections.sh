@@ -4,15 +4,16 @@
 # works at 2.4 mm per working pixel (new input channels start at zero weight), trained with
 # simulated corrections on the default training sets and on scenes drawn from
 # setups/wide.json at three image sizes. Re-running resumes from the checkpoint.
+# The shipped weights: EPOCHS=1, the checkpoint of step 2820 of 3405 (docs/training.md).
 # Usage: sh docs/train_corrections.sh PILESEG_BINARY BASE_WEIGHTS DATA_ROOT RUN_DIR
-# DATA_ROOT holds the five training sets (docs/training.md, "Data"):
+# DATA_ROOT holds the five training sets (docs/training.md, "Datasets"):
 #   ds_train, ds_train_640 (the default setup at 320x240 and 640x480) and
 #   V320, V640, V1280 (pileseg generate --setup setups/wide.json at each size).
 set -e
-P=${1:?pileseg binary}
-B=${2:?base weights}
-D=${3:?data root}
-R=${4:?run dir}
+P=${1:?PILESEG_BINARY}
+B=${2:?BASE_WEIGHTS}
+D=${3:?DATA_ROOT}
+R=${4:?RUN_DIR}
 mkdir -p "$R"
 # See docs/train_shipped.sh: keeping freed blocks makes training about 1.5x faster.
 export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=268435456

@@ -1,13 +1,17 @@
 #!/bin/sh
-# Stage 4 (docs/training.md, findings 15-16): a fine level of 8 channels added to trained
-# weights, the whole model then trained at 320x256 with border weights on the mask term.
+# Stage 4 of the five-stage recipe (docs/training.md, "Other scripts and diagnostics";
+# docs/research-log.md, 2026-12-15, findings 15-16): a fine level of 8 channels added to
+# trained weights, the whole model then trained at 320x256 with border weights on the mask
+# term.
 # Re-running resumes from the checkpoint.
-# Usage: sh docs/train_fine.sh [PILESEG_BINARY] [DATASET] [BASE_WEIGHTS] [RUN_DIR]
+# Usage: sh docs/train_fine.sh PILESEG_BINARY DATASET BASE_WEIGHTS RUN_DIR
+# DATASET is the 320x240 training set; BASE_WEIGHTS stage 3's (RUN_DIR/ext.safetensors of
+# docs/train_shipped.sh).
 set -e
-P=${1:-target/release/pileseg}
-D=${2:-/work/runs/ds_train}
-B=${3:-/work/runs/v4/ext.safetensors}
-R=${4:-/work/runs/f2}
+P=${1:?PILESEG_BINARY}
+D=${2:?DATASET}
+B=${3:?BASE_WEIGHTS}
+R=${4:?RUN_DIR}
 mkdir -p $R
 # See docs/train_shipped.sh: keeping freed blocks makes training about 1.5x faster.
 export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=268435456

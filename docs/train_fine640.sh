@@ -1,14 +1,15 @@
 #!/bin/sh
-# Stage 5 (started in session 4, docs/training.md "How to continue"): the shipped weights
-# trained further on 640x480 scenes, the size of the issue's held-out sets.
+# An experiment (docs/research-log.md, 2026-12-15, finding 19): stage 4's weights trained
+# further on 640x480 scenes alone, the size of the default held-out sets. It gained there
+# but lost the 320x240 set; docs/train_mixed.sh, on both sizes, replaced it.
 # Re-running resumes from the checkpoint.
-# Usage: sh docs/train_fine640.sh [PILESEG_BINARY] [DATASET] [BASE_WEIGHTS] [RUN_DIR]
-# The dataset: pileseg generate --out /work/runs/ds_train_640 --scenes 400 --seed 1 --kind multi
+# Usage: sh docs/train_fine640.sh PILESEG_BINARY DATASET BASE_WEIGHTS RUN_DIR
+# The dataset: pileseg generate --out DATASET --scenes 400 --seed 1 --kind multi
 set -e
-P=${1:-target/release/pileseg}
-D=${2:-/work/runs/ds_train_640}
-B=${3:-assets/fcn_dol.safetensors}
-R=${4:-/work/runs/f3}
+P=${1:?PILESEG_BINARY}
+D=${2:?DATASET}
+B=${3:?BASE_WEIGHTS}
+R=${4:?RUN_DIR}
 mkdir -p $R
 # See docs/train_shipped.sh: keeping freed blocks makes training about 1.5x faster.
 export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=268435456

@@ -1,6 +1,10 @@
-"""PyTorch reference timings of bench-unet (shared/bench-unet.md) on this machine, 2 threads:
-the same network as tools/golden_unet.py at full width. Prints medians, to compare with
-`cargo bench --bench nn` run under the same load. Run: /work/venv/bin/python tools/bench_unet_torch.py
+"""PyTorch reference timings of bench-unet (benches/README.md, "bench-unet") on this
+machine, 2 threads: the same network as tools/golden_unet.py at full width. Prints medians,
+to compare with `cargo bench --bench nn` run under the same load.
+
+Run: python3 tools/bench_unet_torch.py
+(needs `pip install torch safetensors`: it imports tools/golden_unet.py, which imports
+safetensors)
 """
 import statistics
 import time

@@ -1,7 +1,7 @@
 """Golden COCO RLE encodings for tests/data_coco.rs, made by pycocotools.
 
-Run: python tools/coco_rle_golden.py > tests/golden/coco_rle.json
-(needs numpy and pycocotools; the Rust tests never need Python)."""
+Run: python3 tools/coco_rle_golden.py > tests/golden/coco_rle.json
+(needs `pip install numpy pycocotools`; the Rust tests never need Python)."""
 import json
 
 import numpy as np

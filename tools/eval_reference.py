@@ -9,7 +9,8 @@ collect_eval_bdry.m) with independent building blocks:
     scipy.optimize.linear_sum_assignment (max matched pairs, then min sum rint(100 d));
   - GT contours from labels and mask boundaries: the 3x3 rule as max-filter != min-filter.
 
-Usage: /work/venv/bin/python tools/eval_reference.py [OUT_DIR]   (default tests/golden/eval)
+Usage: python3 tools/eval_reference.py [OUT_DIR]   (default tests/golden/eval)
+(needs `pip install numpy scipy scikit-image`; the Rust tests never need Python)
 Writes OUT_DIR/reference.json (settings and expected results) and the input images as PNG
 files beside it (OUT_DIR/contours/NAME/pred.png, gt_K.png; thinning/K_in.png, K_out.png;
 instances/K/labels.png, proposal_NN.png). The cases come from fixed seeds, so every run

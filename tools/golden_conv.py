@@ -2,7 +2,7 @@
 """Writes tests/golden/conv2d_torch.json: conv2d forward/backward cases and one bilinear x2
 upsampling computed by PyTorch (CPU, float32), read by tests/tensor_golden.rs.
 
-Run: /work/venv/bin/python tools/golden_conv.py
+Run: python3 tools/golden_conv.py   (needs `pip install torch`)
 Inputs come from a seeded torch.Generator; the upstream gradient is random, not ones.
 """
 import json

@@ -3,7 +3,7 @@
 Three steps of fixed gradients g[0..3] applied to p0 by SGD (momentum, dampening, weight
 decay), SGD Nesterov, Adam with L2 weight decay and AdamW; and clip_grad_norm_ of two
 gradient tensors. Writes tests/golden/optim_expected.safetensors.
-Run: /work/venv/bin/python tools/golden_optim.py
+Run: python3 tools/golden_optim.py   (needs `pip install torch safetensors`)
 """
 import os
 

@@ -9,7 +9,9 @@ Writes, under tests/golden/:
 The input is reduced to 1x2x32x32 and the widths to 4-8-16-32 (same structure) to keep
 the files small. Loss: the weighted logistic
 loss of Grard et al. (2018), lambda 10 on channel 0 (contours), 1 on channel 1 (mask),
-summed over pixels, averaged over the batch. Run: /work/venv/bin/python tools/golden_unet.py
+summed over pixels, averaged over the batch.
+
+Run: python3 tools/golden_unet.py   (needs `pip install torch safetensors`)
 """
 import json
 import os

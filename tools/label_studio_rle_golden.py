@@ -2,12 +2,13 @@
 label-studio-converter's own `brush.mask2rle` (the function Label Studio's ML backend
 examples use to send a mask back to Label Studio).
 
-Run: python tools/label_studio_rle_golden.py
-(needs numpy and `pip install --no-deps label-studio-converter==0.0.59`; brush.py itself
-only imports numpy and Pillow, so the package's other dependencies are not needed; the
-Rust tests never need Python). Prints one JSON object per mask: its name, size and RLE (a
-list of integers 0-255), after checking that `brush.decode_rle` gives back the RGBA buffer;
-the last one encodes a raw RGBA buffer with `brush.encode_rle`.
+Run: python3 tools/label_studio_rle_golden.py
+(needs `pip install numpy pillow` and `pip install --no-deps
+label-studio-converter==0.0.59`; brush.py itself only imports numpy and Pillow, so the
+package's other dependencies are not needed; the Rust tests never need Python). Prints
+one JSON object per mask: its name, size and RLE (a list of integers 0-255), after checking
+that `brush.decode_rle` gives back the RGBA buffer; the last one encodes a raw RGBA buffer
+with `brush.encode_rle`.
 
 The masks are defined by integer formulas that the Rust tests repeat exactly."""
 import contextlib

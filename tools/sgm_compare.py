@@ -7,7 +7,9 @@ scikit-image ships (written to a folder first). Scores: bad-2.0 over all ground-
 pixels with invalid counted as bad, bad-2.0 among matched pixels, density; times: median
 wall time of OpenCV's compute() (2 threads) and of the whole pileseg process.
 
-    /work/venv/bin/python tools/sgm_compare.py motorcycle --num-disp 64
+    python3 tools/sgm_compare.py motorcycle --num-disp 64
+
+Needs `pip install numpy opencv-python`, and scikit-image for the `motorcycle` pair.
 """
 
 import argparse

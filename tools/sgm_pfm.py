@@ -1,5 +1,6 @@
 """PFM read/write for the tools (Middlebury convention: bottom-to-top rows, negative
-scale = little-endian, inf = invalid), mirroring src/stereo/pfm.rs."""
+scale = little-endian, inf = invalid), mirroring src/stereo/pfm.rs. A module imported by
+tools/sgm_compare.py and tools/sgm_synthetic.py; needs `pip install numpy`."""
 
 import numpy as np
 

@@ -6,8 +6,10 @@ occlusions. The texture is a smooth random-dot field evaluated exactly at every 
 so fractional disparities are exact. Writes left.png, right.png (8-bit grey) and gt.pfm
 (left-reference disparity, pixels) into OUT_DIR.
 
-    /work/venv/bin/python tools/sgm_synthetic.py OUT_DIR [--width 640 --height 480
+    python3 tools/sgm_synthetic.py OUT_DIR [--width 640 --height 480
         --min-disp 0 --num-disp 64 --seed 1 --noise 2.0]
+
+Needs `pip install numpy opencv-python`.
 """
 
 import argparse
