@@ -304,6 +304,8 @@ pub(crate) fn to_channels_innermost<'a>(
         let empty: &[f32] = &[];
         let planes: [&[f32]; LANES] =
             std::array::from_fn(|c| if c < cn { &plane(cb + c)[..w] } else { empty });
+        #[cfg_attr(not(target_arch = "x86_64"), allow(unused_mut))]
+        // reason: only the x86-64 path advances it
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
         if let (LANES, Some(t)) = (cn, isa.avx2_fma()) {

@@ -19,6 +19,7 @@ pub(crate) trait Tiling<const M: usize, const A: usize> {
     /// Kernel transform `G` (α × 3).
     const G: [[f32; 3]; A];
     /// Whether the AVX2 kernels of `simd::winograd` compute this variant's tiles.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))] // reason: read by the x86-64 path only
     const SIMD: bool = false;
     /// `Bᵀ · d` along one axis, lane-wise (hand-factored: the matrix has many repeats).
     fn bt(d: &[Lane; A]) -> [Lane; A];
