@@ -16,6 +16,7 @@
 //!   semi-global matching, PFM disparity files.
 //! - [`eval`]: the BSDS contour benchmark and the instance metrics.
 //! - [`model`]: FCN-DOL, the click segmentation network: training and inference.
+//! - [`onnx`]: ONNX export of the network (a protobuf encoder of its own).
 //! - `serve` (feature `serve`, on by default): the operator's click tool, a local HTTP
 //!   server with its page, and the CVAT and Label Studio endpoints.
 //!
@@ -44,6 +45,7 @@ pub mod geom;
 pub mod io;
 pub mod model;
 pub mod nn;
+pub mod onnx;
 pub mod parallel;
 pub mod prelude;
 pub mod raster;

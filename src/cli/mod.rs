@@ -6,6 +6,7 @@
 mod demo;
 mod eval;
 mod eval_model;
+mod export;
 mod generate;
 mod info;
 mod parse;
@@ -56,6 +57,8 @@ enum Command {
     Demo(demo::DemoArgs),
     /// Score contour maps or instance proposals against ground truth.
     Eval(eval::EvalArgs),
+    /// Export the network for other engines (ONNX).
+    Export(export::ExportArgs),
     /// The operator's click tool: a web page over a local HTTP API (and CVAT / Label Studio endpoints).
     #[cfg(feature = "serve")]
     Serve(serve::ServeArgs),
@@ -103,6 +106,7 @@ pub fn run() -> i32 {
         }
         Command::Demo(args) => demo::run(&global, args),
         Command::Eval(args) => eval::run(args, &global),
+        Command::Export(args) => export::run(&global, args),
         #[cfg(feature = "serve")]
         Command::Serve(args) => serve::run(&global, args),
     };

@@ -99,6 +99,16 @@ impl FcnDol {
         Ok(model)
     }
 
+    /// The network as an ONNX model (opset 17, IR version 8; [`crate::onnx`]): input
+    /// `input` `[N, C, H, W]` float32 exactly as the segmenter encodes it (`C` =
+    /// [`FcnDolConfig::in_channels`], `H` and `W` multiples of
+    /// [`FcnDolConfig::size_multiple`]), outputs `mask` and `contours`, the logits
+    /// `[N, 1, H, W]`. Initializers keep the parameter names of the safetensors file; the
+    /// configuration JSON is in the metadata under `pileseg.config`.
+    pub fn to_onnx(&self) -> Vec<u8> {
+        super::net::onnx_model(&self.net, &self.store, &self.config().to_json()).encode()
+    }
+
     /// The configuration.
     pub fn config(&self) -> &FcnDolConfig {
         self.net.config()

@@ -22,6 +22,9 @@
 //! follow PyTorch conventions (`enc0.entry.conv.weight`, `enc1.block0.b.norm.bias`,
 //! `dec0.up.weight`, `head.weight`; the fine level's under `fine.`).
 
+mod onnx;
+pub use onnx::model as onnx_model;
+
 use super::FcnDolConfig;
 use crate::nn::layers::{Conv2d, ConvTranspose2d, GroupNorm};
 use crate::nn::ops::{self, Then};

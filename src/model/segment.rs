@@ -699,6 +699,12 @@ impl Segmenter {
         Ok(mask)
     }
 
+    /// The network input of the last run, `[phases × views, C, H, W]` (the working size):
+    /// what an exported network ([`FcnDol::to_onnx`]) takes to reproduce it.
+    pub fn network_input(&self) -> &Tensor {
+        &self.input
+    }
+
     /// The mask probability of the last run, at the input's size.
     pub fn mask_probability(&self) -> &Raster<f32> {
         &self.mask_prob
