@@ -1006,8 +1006,8 @@ def mirror_pixel(p, size, flip):
     return (size[0] - 1 - p[0] if flip[0] else p[0], size[1] - 1 - p[1] if flip[1] else p[1])
 
 
-def run_here(session, config, depth, clicks, prev, exclude, camera, views, phases, zoom_in):
-    """Segmenter::run_here: encode every phase and view, run the network, average the mask probabilities."""
+def encode_batch(config, depth, clicks, prev, exclude, camera, views, phases, zoom_in):
+    """The first half of Segmenter::run_here: the grid, its phases and the network input of every phase and view."""
     h, w = depth.shape
     anchor = next((x, y) for x, y, p in clicks if p)
     d = depth[anchor[1], anchor[0]]
@@ -1047,7 +1047,15 @@ def run_here(session, config, depth, clicks, prev, exclude, camera, views, phase
             work_prev = grid.sample(prev, shift, 0) if prev is not None else None
             work_excl = grid.sample(exclude, shift, 0) if exclude is not None else None
             wc = grid.to_working(anchor, shift)
-            assert wc is not None, "the window holds its anchor"
+            if wc is None:
+                # pileseg panics here too ("the window holds its anchor", segment.rs): with four
+                # phases a click within a quarter working pixel of an image edge the window is
+                # clamped to falls outside the shifted grid.
+                raise PilesegError(
+                    f"the click ({anchor[0]}, {anchor[1]}) falls outside the metric window's grid shifted by "
+                    f"{shift} quarter pixels (pileseg panics on this click: 'the window holds its anchor'); "
+                    "click further from the image edge or pass --phases 1"
+                )
         work_depth = work_depth.astype(np.float32).copy()
         if not is_valid_depth(work_depth[wc[1], wc[0]]):
             # The nearest working pixel fell on a hole: use the click's own depth there.
@@ -1064,6 +1072,14 @@ def run_here(session, config, depth, clicks, prev, exclude, camera, views, phase
             else:
                 batch.append(encode_input(view_depth, (cw, ch), click, encoding))
     x = np.ascontiguousarray(np.stack(batch), dtype=np.float32)
+    return x, grid, shifts, work_clicks
+
+
+def run_here(session, config, depth, clicks, prev, exclude, camera, views, phases, zoom_in):
+    """Segmenter::run_here: encode every phase and view, run the network, average the mask probabilities."""
+    x, grid, shifts, work_clicks = encode_batch(config, depth, clicks, prev, exclude, camera, views, phases, zoom_in)
+    cw, ch = config["width"], config["height"]
+    encoding = config["click"]
     (logits,) = session.run(["mask"], {"input": x})
     logits = logits.reshape(len(shifts), views, ch, cw).astype(np.float32)
     weight = F32(1.0) / F32(views)

@@ -3,6 +3,7 @@
 //! Exit codes: 0 on success, 1 on a runtime error (one line naming the file and the
 //! problem), 2 on a usage error (clap's own message).
 
+mod dataset;
 mod demo;
 mod eval;
 mod eval_model;
@@ -57,6 +58,8 @@ enum Command {
     Demo(demo::DemoArgs),
     /// Score contour maps or instance proposals against ground truth.
     Eval(eval::EvalArgs),
+    /// Check a dataset: every scene complete, readable and consistent, with a content hash.
+    Dataset(dataset::DatasetArgs),
     /// Export the network for other engines (ONNX).
     Export(export::ExportArgs),
     /// The operator's click tool: a web page over a local HTTP API (and CVAT / Label Studio endpoints).
@@ -107,6 +110,7 @@ pub fn run() -> i32 {
         Command::Demo(args) => demo::run(&global, args),
         Command::Eval(args) => eval::run(args, &global),
         Command::Export(args) => export::run(&global, args),
+        Command::Dataset(args) => dataset::run(&global, args),
         #[cfg(feature = "serve")]
         Command::Serve(args) => serve::run(&global, args),
     };

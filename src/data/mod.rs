@@ -19,6 +19,7 @@ pub mod preview;
 pub mod scene;
 pub mod seeds;
 pub mod setup;
+pub mod verify;
 pub mod visibility;
 
 pub use camera_file::{CameraFile, CameraQuery};

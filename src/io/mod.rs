@@ -1,7 +1,9 @@
-//! File input and output shared by every module: atomic writes and PNG images.
+//! File input and output shared by every module: atomic writes, PNG images, SHA-256
+//! content hashes.
 
 mod atomic;
 mod png;
+pub mod sha256;
 
 pub use atomic::{write_atomic, write_atomic_with};
 pub use png::{
