@@ -172,3 +172,21 @@ fn a_trained_model_honours_negative_clicks() {
     assert!(spill_before > 0 && 2 * spill_after < spill_before, "spill {spill_before} -> {spill_after}");
     assert!(kept / pairs as f64 > 0.5, "IoU with the clicked box {}", kept / pairs as f64);
 }
+
+/// Four phases shift the working grid by quarter pixels: a click on the image's edge,
+/// where the window is pushed against it, falls just off some shifted grids and takes the
+/// nearest working pixel there (it once stopped the program).
+#[test]
+fn clicks_on_the_image_corners_work_with_four_phases() {
+    use pileseg::model::Phases;
+    let model = FcnDol::with_clicks(&FcnDol::new(&FcnDolConfig::tiny(), 3).unwrap(), 4.0).unwrap();
+    // About 4 input pixels per working pixel: the 64×48 window is 256×192 input pixels.
+    let (depth, _, _) = box_pile(640, 480, 6, 5);
+    let camera = Intrinsics::centred(640, 480, 800.0);
+    let mut seg = Segmenter::builder(model).phases(Phases::Four).camera(Some(camera)).build().unwrap();
+    for (x, y) in [(0, 0), (639, 0), (0, 479), (639, 479), (320, 479), (639, 240)] {
+        let clicks = [Click::positive(x, y), Click::negative(639 - x, 479 - y)];
+        let out = seg.segment_query(&Query::new(&depth, &clicks)).unwrap();
+        assert_eq!(out.mask.size(), (640, 480));
+    }
+}

@@ -188,7 +188,9 @@ def read_png_gray(path, allowed_depths=(8, 16)):
 
 def png_chunk(kind, body):
     """One PNG chunk: length, type, body and CRC."""
-    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    return (
+        struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    )
 
 
 def write_png(path, pixels):
@@ -272,7 +274,9 @@ def read_pfm(path):
         raise format_error(path, f"bad scale {scale_text!r} in the header")
     body = data[pos + 1 :]
     if len(body) != width * height * 4:
-        raise format_error(path, f"{width}x{height} needs {width * height * 4} data bytes, the file has {len(body)}")
+        raise format_error(
+            path, f"{width}x{height} needs {width * height * 4} data bytes, the file has {len(body)}"
+        )
     values = np.frombuffer(body, dtype="<f4" if scale < 0 else ">f4").astype(np.float32)
     return values.reshape(height, width)[::-1].copy()
 
@@ -281,7 +285,8 @@ def read_pfm_depth(path):
     """data::depth_input::read_pfm_depth: PFM depth in metres, non-finite or ≤ 0 → inf."""
     if os.path.basename(path) == "disparity.pfm":
         raise format_error(
-            path, "a scene folder's disparity.pfm is disparity in pixels, not depth in metres: use its depth.png"
+            path,
+            "a scene folder's disparity.pfm is disparity in pixels, not depth in metres: use its depth.png",
         )
     raw = read_pfm(path)
     depth = np.where(np.isfinite(raw) & (raw > 0), raw, np.float32(np.inf)).astype(np.float32)
@@ -289,7 +294,8 @@ def read_pfm_depth(path):
     if far.size:
         y, x = divmod(int(far[0]), depth.shape[1])
         raise format_error(
-            path, f"{depth[y, x]} m at pixel ({x}, {y}) is beyond {MAX_DEPTH_M} m: a PFM depth must be in metres"
+            path,
+            f"{depth[y, x]} m at pixel ({x}, {y}) is beyond {MAX_DEPTH_M} m: a PFM depth must be in metres",
         )
     return depth
 
@@ -319,7 +325,8 @@ def decode_depth_png(path, depth_scale_mm, allow_lossy):
             )
         if not (colour == 0 and bit_depth == 8):
             raise format_error(
-                path, f"{describe_png(bit_depth, colour)} PNG: this port takes only 8-bit grayscale as lossy depth"
+                path,
+                f"{describe_png(bit_depth, colour)} PNG: this port takes only 8-bit grayscale as lossy depth",
             )
     codes, _ = read_png_gray(path)
     codes = codes.astype(np.uint16)
@@ -343,7 +350,7 @@ def resolve_depth_scale(flag, camera):
 
 
 def read_mask(path, size, what):
-    """cli::segment::read_mask: an 8-bit mask PNG (16-bit taken as the image crate's luma8) of the depth's size."""
+    """cli::segment::read_mask: a mask PNG of the depth's size (16-bit read as the image crate's luma8)."""
     m, bits = read_png_gray(path)
     if bits == 16:
         # image's u16 → u8 conversion: round(v / 257)
@@ -557,9 +564,13 @@ def parse_bop_scene(top, image_id, image_size):
     if off is None and k[8] != 1.0:
         off = 8
     if off is not None:
-        raise format_error(top.path, f"field `{field}` {shape}: element {off} is {k[off]} (skew is not supported)")
+        raise format_error(
+            top.path, f"field `{field}` {shape}: element {off} is {k[off]} (skew is not supported)"
+        )
     if image_size is None:
-        raise format_error(top.path, "a BOP scene_camera.json gives no image size: read it with the depth map's size")
+        raise format_error(
+            top.path, "a BOP scene_camera.json gives no image size: read it with the depth map's size"
+        )
     width, height = image_size
     for what, side in (("width", width), ("height", height)):
         msg = check_side(side)
@@ -586,7 +597,7 @@ def camera_file_read(path, image_id=None, image_size=None):
 
 
 def camera_file_next_to(depth_path):
-    """CameraFile::next_to: (path, camera) of camera.json, scene.json or BOP's scene_camera.json beside the depth."""
+    """CameraFile::next_to: (path, camera) of the camera.json, scene.json or BOP file beside the depth."""
     folder = os.path.dirname(depth_path) or "."
     for name in (CAMERA_JSON, SCENE_JSON):
         path = os.path.join(folder, name)
@@ -626,7 +637,8 @@ def check_matches(camera, width, height):
             "whose fx, fy, cx, cy scale with the image)"
         )
     raise invalid(
-        "depth map size", f"the depth map is {width}x{height} but the camera file is for {cw}x{ch} images{hint}"
+        "depth map size",
+        f"the depth map is {width}x{height} but the camera file is for {cw}x{ch} images{hint}",
     )
 
 
@@ -640,7 +652,10 @@ def is_valid_depth(d):
 
 def to_working(click, size, working):
     """encode::to_working: the working pixel of an input pixel (integer arithmetic)."""
-    return (min(click[0] * working[0] // size[0], working[0] - 1), min(click[1] * working[1] // size[1], working[1] - 1))
+    return (
+        min(click[0] * working[0] // size[0], working[0] - 1),
+        min(click[1] * working[1] // size[1], working[1] - 1),
+    )
 
 
 def centre_shift(click, width, height):
@@ -882,7 +897,9 @@ class Window:
     def around(centre, scale, working, size):
         """Window::around: the window of `scale` centred on `centre`, moved inside the image."""
         ew, eh = working[0] * scale, working[1] * scale
-        return Window(scale, (place(centre[0], ew, float(size[0])), place(centre[1], eh, float(size[1]))), working, size)
+        return Window(
+            scale, (place(centre[0], ew, float(size[0])), place(centre[1], eh, float(size[1]))), working, size
+        )
 
     def source_index(self, n, a, q):
         """Window::source_index: the input index read by each working index along axis `a` (-1 outside)."""
@@ -906,6 +923,17 @@ class Window:
         def axis(c, o, q, n):
             x = math.floor((c + 0.5 - o) / self.scale - q / 4.0)
             return x if 0 <= x < n else None
+
+        x = axis(p[0], self.origin[0], shift[0], self.working[0])
+        y = axis(p[1], self.origin[1], shift[1], self.working[1])
+        return None if x is None or y is None else (x, y)
+
+    def to_working_near(self, p, shift):
+        """Window::to_working_near: to_working, a pixel just off a shifted grid taken to the nearest."""
+
+        def axis(c, o, q, n):
+            x = math.floor((c + 0.5 - o) / self.scale - q / 4.0)
+            return min(max(x, 0), n - 1) if -1 <= x <= n else None
 
         x = axis(p[0], self.origin[0], shift[0], self.working[0])
         y = axis(p[1], self.origin[1], shift[1], self.working[1])
@@ -973,7 +1001,7 @@ def bounding_box(mask):
 
 
 def zoomed(clicks, prev, win, zoom_in):
-    """Segmenter::zoomed: the window around the previous mask and the clicks of a corrective query, or `win`."""
+    """Segmenter::zoomed: the window around the previous mask and clicks of a corrective query, or `win`."""
     if prev is None or zoom_in <= 1.0 or len(clicks) < 2:
         return win
     box = bounding_box(prev)
@@ -1007,7 +1035,7 @@ def mirror_pixel(p, size, flip):
 
 
 def encode_batch(config, depth, clicks, prev, exclude, camera, views, phases, zoom_in):
-    """The first half of Segmenter::run_here: the grid, its phases and the network input of every phase and view."""
+    """Segmenter::run_here, first half: the grid, its phases and the input of every phase and view."""
     h, w = depth.shape
     anchor = next((x, y) for x, y, p in clicks if p)
     d = depth[anchor[1], anchor[0]]
@@ -1041,21 +1069,14 @@ def encode_batch(config, depth, clicks, prev, exclude, camera, views, phases, zo
             work_depth = grid.sample(depth, shift, np.float32(np.inf))
             work_list = []
             for x, y, p in clicks:
-                q = grid.to_working((x, y), shift)
+                q = grid.to_working_near((x, y), shift)
                 if q is not None:
                     work_list.append(q + (p,))
             work_prev = grid.sample(prev, shift, 0) if prev is not None else None
             work_excl = grid.sample(exclude, shift, 0) if exclude is not None else None
-            wc = grid.to_working(anchor, shift)
+            wc = grid.to_working_near(anchor, shift)
             if wc is None:
-                # pileseg panics here too ("the window holds its anchor", segment.rs): with four
-                # phases a click within a quarter working pixel of an image edge the window is
-                # clamped to falls outside the shifted grid.
-                raise PilesegError(
-                    f"the click ({anchor[0]}, {anchor[1]}) falls outside the metric window's grid shifted by "
-                    f"{shift} quarter pixels (pileseg panics on this click: 'the window holds its anchor'); "
-                    "click further from the image edge or pass --phases 1"
-                )
+                raise PilesegError(f"click: ({anchor[0]}, {anchor[1]}) is outside the model's window")
         work_depth = work_depth.astype(np.float32).copy()
         if not is_valid_depth(work_depth[wc[1], wc[0]]):
             # The nearest working pixel fell on a hole: use the click's own depth there.
@@ -1077,7 +1098,9 @@ def encode_batch(config, depth, clicks, prev, exclude, camera, views, phases, zo
 
 def run_here(session, config, depth, clicks, prev, exclude, camera, views, phases, zoom_in):
     """Segmenter::run_here: encode every phase and view, run the network, average the mask probabilities."""
-    x, grid, shifts, work_clicks = encode_batch(config, depth, clicks, prev, exclude, camera, views, phases, zoom_in)
+    x, grid, shifts, work_clicks = encode_batch(
+        config, depth, clicks, prev, exclude, camera, views, phases, zoom_in
+    )
     cw, ch = config["width"], config["height"]
     encoding = config["click"]
     (logits,) = session.run(["mask"], {"input": x})
@@ -1113,7 +1136,7 @@ def resample(planes, grid, shifts, size):
 
 
 def cut(work_mask, grid, shifts, size, threshold, exclude):
-    """Segmenter::cut: the working probability cut at the threshold, resampled, cut at ½, minus the excluded."""
+    """Segmenter::cut: the working probability cut at the threshold, resampled and cut at ½, less excluded."""
     work_cut = (work_mask >= threshold).astype(np.float32)
     up = resample(work_cut, grid, shifts, size)
     mask = (up >= F32(0.5)).astype(np.uint8)
@@ -1122,11 +1145,24 @@ def cut(work_mask, grid, shifts, size, threshold, exclude):
     return mask
 
 
-def segment_query(session, config, depth, clicks, prev=None, exclude=None, camera=None,
-                  threshold=F32(DEFAULT_THRESHOLD), views=1, phases="auto", zoom_in=DEFAULT_ZOOM_IN):
+def segment_query(
+    session,
+    config,
+    depth,
+    clicks,
+    prev=None,
+    exclude=None,
+    camera=None,
+    threshold=F32(DEFAULT_THRESHOLD),
+    views=1,
+    phases="auto",
+    zoom_in=DEFAULT_ZOOM_IN,
+):
     """Segmenter::segment_query: the 0/1 mask (the depth's size) of the object the clicks pick."""
     query_check(depth, clicks, prev, exclude)
-    work_mask, grid, shifts = run_here(session, config, depth, clicks, prev, exclude, camera, views, phases, zoom_in)
+    work_mask, grid, shifts = run_here(
+        session, config, depth, clicks, prev, exclude, camera, views, phases, zoom_in
+    )
     return cut(work_mask, grid, shifts, (depth.shape[1], depth.shape[0]), threshold, exclude)
 
 
@@ -1147,7 +1183,9 @@ def overlay(depth, mask, clicks):
     out[inside] = np.stack([third, green, third], axis=-1)[inside]
     h, w = depth.shape
     for x, y, positive in clicks:
-        out[max(y - 2, 0) : min(y + 3, h), max(x - 2, 0) : min(x + 3, w)] = (255, 0, 0) if positive else (40, 90, 255)
+        out[max(y - 2, 0) : min(y + 3, h), max(x - 2, 0) : min(x + 3, w)] = (
+            (255, 0, 0) if positive else (40, 90, 255)
+        )
     return out
 
 
@@ -1224,7 +1262,9 @@ def read_config(session):
     """FcnDolConfig::from_json of the ONNX metadata `pileseg.config`."""
     meta = session.get_modelmeta().custom_metadata_map
     if "pileseg.config" not in meta:
-        raise PilesegError("the ONNX model has no `pileseg.config` metadata: export it with `pileseg export onnx`")
+        raise PilesegError(
+            "the ONNX model has no `pileseg.config` metadata: export it with `pileseg export onnx`"
+        )
     config = json.loads(meta["pileseg.config"])
     config.setdefault("pixel_mm", 0.0)
     config.setdefault("fine", 0)
@@ -1238,22 +1278,56 @@ def read_config(session):
 
 def main(argv=None):
     """cli::segment::run: `pileseg segment` with an ONNX network."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--model", required=True, help="the network exported by `pileseg export onnx`")
-    ap.add_argument("--depth", required=True, help="16-bit depth PNG (value × --depth-scale-mm = mm, 0 = invalid) or a PFM in metres")
-    ap.add_argument("--click", type=parse_click, action=ClickAction, const=True, dest="clicks", required=True,
-                    metavar="X,Y", help="a positive click (repeatable)")
-    ap.add_argument("--neg-click", type=parse_click, action=ClickAction, const=False, dest="clicks",
-                    metavar="X,Y", help="a negative click (repeatable)")
+    ap.add_argument(
+        "--depth",
+        required=True,
+        help="16-bit depth PNG (value × --depth-scale-mm = mm, 0 = invalid) or a PFM in metres",
+    )
+    ap.add_argument(
+        "--click",
+        type=parse_click,
+        action=ClickAction,
+        const=True,
+        dest="clicks",
+        required=True,
+        metavar="X,Y",
+        help="a positive click (repeatable)",
+    )
+    ap.add_argument(
+        "--neg-click",
+        type=parse_click,
+        action=ClickAction,
+        const=False,
+        dest="clicks",
+        metavar="X,Y",
+        help="a negative click (repeatable)",
+    )
     ap.add_argument("--prev-mask", help="the previous mask (8-bit PNG, nonzero inside)")
     ap.add_argument("--exclude", help="the objects already accepted (8-bit PNG, nonzero = taken)")
-    ap.add_argument("--camera", help="camera.json, scene.json or a BOP camera file (default: beside the depth)")
-    ap.add_argument("--depth-scale-mm", type=parse_scale, help="millimetres per depth PNG unit (default: the camera file's, else 1)")
+    ap.add_argument(
+        "--camera", help="camera.json, scene.json or a BOP camera file (default: beside the depth)"
+    )
+    ap.add_argument(
+        "--depth-scale-mm",
+        type=parse_scale,
+        help="millimetres per depth PNG unit (default: the camera file's, else 1)",
+    )
     ap.add_argument("--allow-lossy", action="store_true", help="accept an 8-bit grayscale depth PNG")
-    ap.add_argument("--threshold", type=parse_threshold, default=F32(DEFAULT_THRESHOLD), help="mask probability threshold (0.8)")
+    ap.add_argument(
+        "--threshold",
+        type=parse_threshold,
+        default=F32(DEFAULT_THRESHOLD),
+        help="mask probability threshold (0.8)",
+    )
     ap.add_argument("--views", type=int, choices=[1, 2, 4], default=1, help="mirror views averaged (1)")
     ap.add_argument("--phases", choices=["auto", "1", "4"], default="auto", help="sub-pixel phases (auto)")
-    ap.add_argument("--zoom-in", type=float, default=DEFAULT_ZOOM_IN, help="largest zoom-in of a corrective query (1.25)")
+    ap.add_argument(
+        "--zoom-in", type=float, default=DEFAULT_ZOOM_IN, help="largest zoom-in of a corrective query (1.25)"
+    )
     ap.add_argument("--out", required=True, help="the mask PNG (8-bit, 255 inside)")
     ap.add_argument("--overlay", help="an RGB overlay of the mask on the depth map")
     args = ap.parse_args(argv)
@@ -1269,7 +1343,11 @@ def run(args):
     """cli::segment::run, after the arguments are parsed."""
     outputs = [("--out", args.out)] + ([("--overlay", args.overlay)] if args.overlay else [])
     inputs = [("--depth", args.depth), ("--model", args.model)]
-    inputs += [(f, p) for f, p in (("--prev-mask", args.prev_mask), ("--exclude", args.exclude), ("--camera", args.camera)) if p]
+    inputs += [
+        (f, p)
+        for f, p in (("--prev-mask", args.prev_mask), ("--exclude", args.exclude), ("--camera", args.camera))
+        if p
+    ]
     for i, (flag, out) in enumerate(outputs):
         o = os.path.realpath(out)
         for in_flag, inp in inputs:
@@ -1305,13 +1383,27 @@ def run(args):
         )
     clicks = args.clicks
     if config["click"] != "clicks" and (len(clicks) > 1 or args.prev_mask or args.exclude):
-        print("pileseg: this model takes one click; it uses the first positive one (and --exclude)", file=sys.stderr)
+        print(
+            "pileseg: this model takes one click; it uses the first positive one (and --exclude)",
+            file=sys.stderr,
+        )
     prev = read_mask(args.prev_mask, (w, h), "the previous mask") if args.prev_mask else None
     exclude = read_mask(args.exclude, (w, h), "the exclusion mask") if args.exclude else None
     intrinsics = camera[1]["intrinsics"] if camera else None
     try:
-        mask = segment_query(session, config, depth, clicks, prev, exclude, intrinsics,
-                             args.threshold, args.views, args.phases, args.zoom_in)
+        mask = segment_query(
+            session,
+            config,
+            depth,
+            clicks,
+            prev,
+            exclude,
+            intrinsics,
+            args.threshold,
+            args.views,
+            args.phases,
+            args.zoom_in,
+        )
     except PilesegError as e:
         m = re.match(r"invalid (.*?): (.*)", str(e), re.S)
         if m:

@@ -1,7 +1,9 @@
-//! `pileseg export`: the network for other engines (`onnx`).
+//! `pileseg export`: the network for other engines (`onnx`), a data set for other tools
+//! (`bop`).
 
 use super::Global;
 use clap::{Args, Subcommand};
+use indicatif::ProgressBar;
 use pileseg::model::FcnDol;
 use pileseg::Result;
 use std::path::{Path, PathBuf};
@@ -18,6 +20,21 @@ enum ExportCommand {
     /// The network as an ONNX model (opset 17): input `input` [N, C, H, W] as the segmenter
     /// encodes it, outputs `mask` and `contours` (logits). tools/onnx_segment.py runs it.
     Onnx(OnnxArgs),
+    /// A data set as a BOP scene-wise data set (camera files, scene_gt, scene_gt_info,
+    /// depth, amodal and visible masks, models in millimetres), for bop_toolkit and
+    /// BlenderProc users.
+    Bop(BopArgs),
+}
+
+/// `export bop`.
+#[derive(Args)]
+pub struct BopArgs {
+    /// The data set (dataset.json and scene folders).
+    #[arg(long)]
+    data: PathBuf,
+    /// The BOP data set's root (created; files in it are overwritten).
+    #[arg(long)]
+    out: PathBuf,
 }
 
 /// `export onnx`.
@@ -35,7 +52,28 @@ pub struct OnnxArgs {
 pub fn run(global: &Global, args: ExportArgs) -> Result<()> {
     match args.what {
         ExportCommand::Onnx(a) => onnx(global, &a),
+        ExportCommand::Bop(a) => bop(global, &a),
     }
+}
+
+fn bop(global: &Global, args: &BopArgs) -> Result<()> {
+    super::paths::outside("--out", &args.out, "--data", &args.data)?;
+    let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
+    let report = pileseg::data::bop::export_bop(&args.data, &args.out, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+    if !global.quiet {
+        eprintln!(
+            "wrote {}: {} images in {} scene folders, {} models",
+            args.out.display(),
+            report.images,
+            report.scenes,
+            report.models
+        );
+    }
+    Ok(())
 }
 
 fn onnx(global: &Global, args: &OnnxArgs) -> Result<()> {

@@ -4,6 +4,7 @@
 //! scene), COCO export, preview sheets and click-seed sampling; and, for real sensors,
 //! camera files and depth frames in the sensor's unit.
 
+pub mod bop;
 pub mod camera_file;
 pub mod catalogue;
 pub mod coco;

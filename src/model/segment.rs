@@ -539,7 +539,7 @@ impl Segmenter {
                     win.sample(depth, shift, f32::INFINITY, &mut self.work_depth);
                     self.work_click_list.clear();
                     self.work_click_list.extend(query.clicks.iter().filter_map(|c| {
-                        let (x, y) = win.to_working(c.pixel(), shift)?;
+                        let (x, y) = win.to_working_near(c.pixel(), shift)?;
                         Some(Click { x, y, positive: c.positive })
                     }));
                     for (m, out) in
@@ -549,7 +549,12 @@ impl Segmenter {
                             win.sample(m, shift, 0, out);
                         }
                     }
-                    win.to_working(anchor, shift).expect("the window holds its anchor")
+                    win.to_working_near(anchor, shift).ok_or_else(|| {
+                        Error::invalid(
+                            "click",
+                            format!("({}, {}) is outside the model's window", anchor.0, anchor.1),
+                        )
+                    })?
                 }
             };
             if !is_valid_depth(self.work_depth[wc.1 * cw + wc.0]) {

@@ -152,6 +152,20 @@ impl Window {
         ))
     }
 
+    /// [`Window::to_working`], but a pixel that a phase shift (a quarter working pixel at
+    /// most) puts just outside the grid is taken to the nearest working pixel: every pixel
+    /// inside the unshifted window has one on every phase.
+    pub fn to_working_near(&self, p: (usize, usize), shift: (i64, i64)) -> Option<(usize, usize)> {
+        let w = |c: usize, o: f64, q: i64, n: usize| {
+            let x = ((c as f64 + 0.5 - o) / self.scale - q as f64 / 4.0).floor();
+            (x >= -1.0 && x <= n as f64).then(|| x.clamp(0.0, (n - 1) as f64) as usize)
+        };
+        Some((
+            w(p.0, self.origin.0, shift.0, self.working.0)?,
+            w(p.1, self.origin.1, shift.1, self.working.1)?,
+        ))
+    }
+
     /// Adds `weight ×` the working plane `plane` resampled bilinearly (on the grid shifted
     /// by `shift`) to every input pixel of `dst`; pixels more than half a working pixel
     /// outside the window get nothing. `taps` is scratch space (kept to avoid allocating).

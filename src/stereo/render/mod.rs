@@ -13,7 +13,8 @@ mod tiles;
 pub use ir::{DepthLabels, Renderer, StereoRender};
 pub use pattern::DotPattern;
 pub use primary::{
-    cast_primary, cast_primary_single_ray, cast_primary_two_level, depth_and_labels, unoccluded_pixel_count,
+    cast_primary, cast_primary_single_ray, cast_primary_two_level, depth_and_labels, unoccluded_mask,
+    unoccluded_pixel_count,
 };
 pub use sensor::read_pixel;
 pub use settings::RenderSettings;

@@ -103,6 +103,27 @@ pub fn depth_and_labels(bvh: &Bvh, scene: &Scene, camera: &Camera) -> (Raster<f3
 /// The number of pixels instance `instance` covers when rendered alone (no occluders)
 /// from `camera`: only rays inside its projected bounding box are cast.
 pub fn unoccluded_pixel_count(scene: &Scene, instance: usize, camera: &Camera) -> Result<usize> {
+    let mut count = 0;
+    for_each_unoccluded(scene, instance, camera, &mut |_, _| count += 1)?;
+    Ok(count)
+}
+
+/// The mask (1 inside) of the pixels instance `instance` covers when rendered alone from
+/// `camera` (its amodal mask), the camera's size.
+pub fn unoccluded_mask(scene: &Scene, instance: usize, camera: &Camera) -> Result<Raster<u8>> {
+    let k = camera.intrinsics;
+    let mut mask = Raster::filled(k.width, k.height, 0u8);
+    for_each_unoccluded(scene, instance, camera, &mut |x, y| mask.data[y * k.width + x] = 1)?;
+    Ok(mask)
+}
+
+/// Calls `hit(x, y)` for every pixel instance `instance` covers rendered alone.
+fn for_each_unoccluded(
+    scene: &Scene,
+    instance: usize,
+    camera: &Camera,
+    hit: &mut dyn FnMut(usize, usize),
+) -> Result<()> {
     if instance >= scene.instances.len() {
         return Err(Error::invalid(
             "instance index",
@@ -110,7 +131,7 @@ pub fn unoccluded_pixel_count(scene: &Scene, instance: usize, camera: &Camera) -
         ));
     }
     let bvh = scene.build_bvh_of(&[instance])?;
-    let Some((lo, hi)) = bvh.bounds() else { return Ok(0) };
+    let Some((lo, hi)) = bvh.bounds() else { return Ok(()) };
     let k = camera.intrinsics;
     let (mut x0, mut y0, mut x1, mut y1) =
         (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
@@ -125,11 +146,12 @@ pub fn unoccluded_pixel_count(scene: &Scene, instance: usize, camera: &Camera) -
     let clamp = |v: f64, n: usize| v.clamp(0.0, n as f64) as usize;
     let (x0, x1) = (clamp(x0.floor() - 1.0, k.width), clamp(x1.ceil() + 2.0, k.width));
     let (y0, y1) = (clamp(y0.floor() - 1.0, k.height), clamp(y1.ceil() + 2.0, k.height));
-    let mut count = 0;
     for y in y0..y1 {
         for x in x0..x1 {
-            count += usize::from(bvh.intersect(&pixel_ray(camera, x as f64, y as f64).0).is_some());
+            if bvh.intersect(&pixel_ray(camera, x as f64, y as f64).0).is_some() {
+                hit(x, y);
+            }
         }
     }
-    Ok(count)
+    Ok(())
 }
