@@ -52,6 +52,9 @@ pub struct BopReport {
     pub models: usize,
 }
 
+/// A model written for an image: its obj_id, what it is (`pileseg_objects.json`), its info.
+type ModelEntry = (usize, Value, ModelInfo);
+
 /// One image's annotations.
 struct Image {
     camera: Value,
@@ -86,7 +89,7 @@ pub fn export_bop(data: &Path, out: &Path, progress: &(dyn Fn(usize, usize) + Sy
     for (s, chunk) in dirs.chunks(IMAGES_PER_SCENE).enumerate() {
         let scene_dir = out.join("train_pbr").join(format!("{s:06}"));
         let start = s * IMAGES_PER_SCENE;
-        let results: Vec<(Image, Vec<(usize, Value, ModelInfo)>)> = chunk
+        let results: Vec<(Image, Vec<ModelEntry>)> = chunk
             .par_iter()
             .enumerate()
             .map(|(j, dir)| {
@@ -155,7 +158,7 @@ fn export_image(
     j: usize,
     first_id: usize,
     out: &Path,
-) -> Result<(Image, Vec<(usize, Value, ModelInfo)>)> {
+) -> Result<(Image, Vec<ModelEntry>)> {
     let own;
     let generator = match (shared, &meta.setup) {
         (Some(g), _) => g,
