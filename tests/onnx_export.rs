@@ -6,33 +6,25 @@
 
 use pileseg::model::{FcnDol, NetworkBuffers};
 use pileseg::tensor::Tensor;
-use std::path::PathBuf;
+mod golden_util;
+use golden_util::{floats, golden};
 
 const SHAPE: [usize; 4] = [2, 7, 24, 40];
 
-fn golden(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden/onnx").join(name)
-}
-
-fn floats(name: &str) -> Vec<f32> {
-    let bytes = std::fs::read(golden(name)).unwrap();
-    bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
-}
-
 #[test]
 fn the_export_is_the_file_onnx_runtime_ran() {
-    let model = FcnDol::load(golden("tiny.safetensors")).unwrap();
-    let committed = std::fs::read(golden("tiny.onnx")).unwrap();
+    let model = FcnDol::load(golden("onnx/tiny.safetensors")).unwrap();
+    let committed = std::fs::read(golden("onnx/tiny.onnx")).unwrap();
     assert!(model.to_onnx() == committed, "the exporter's bytes changed: regenerate tests/golden/onnx");
 }
 
 #[test]
 fn our_forward_matches_onnx_runtime_on_the_export() {
-    let model = FcnDol::load(golden("tiny.safetensors")).unwrap();
-    let input = Tensor::from_vec(&SHAPE, floats("input.f32")).unwrap();
+    let model = FcnDol::load(golden("onnx/tiny.safetensors")).unwrap();
+    let input = Tensor::from_vec(&SHAPE, floats("onnx/input.f32")).unwrap();
     let mut buffers = NetworkBuffers::default();
     let logits = model.infer(&input, &mut buffers).unwrap();
-    let (mask, contours) = (floats("mask.f32"), floats("contours.f32"));
+    let (mask, contours) = (floats("onnx/mask.f32"), floats("onnx/contours.f32"));
     let hw = SHAPE[2] * SHAPE[3];
     let mut worst = 0.0f32;
     for n in 0..SHAPE[0] {

@@ -36,7 +36,6 @@ import zlib
 from fractions import Fraction
 
 import numpy as np
-import onnxruntime as ort
 
 F32 = np.float32
 
@@ -1276,12 +1275,20 @@ def read_config(session):
     return config
 
 
-def main(argv=None):
-    """cli::segment::run: `pileseg segment` with an ONNX network."""
+def open_onnx(path):
+    """An ONNX Runtime session of the exported network (CPU)."""
+    import onnxruntime as ort  # here, so that tools/torch/segment.py needs torch alone
+
+    return ort.InferenceSession(path, ort.SessionOptions(), providers=["CPUExecutionProvider"])
+
+
+def main(argv=None, open_session=open_onnx, model_help="the network exported by `pileseg export onnx`"):
+    """cli::segment::run: `pileseg segment` with an ONNX network (or any `open_session(path)`
+    giving an object with ONNX Runtime's `run`, `get_modelmeta` and `get_inputs`)."""
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--model", required=True, help="the network exported by `pileseg export onnx`")
+    ap.add_argument("--model", required=True, help=model_help)
     ap.add_argument(
         "--depth",
         required=True,
@@ -1332,14 +1339,14 @@ def main(argv=None):
     ap.add_argument("--overlay", help="an RGB overlay of the mask on the depth map")
     args = ap.parse_args(argv)
     try:
-        run(args)
+        run(args, open_session)
     except PilesegError as e:
         print(f"pileseg: {e}", file=sys.stderr)
         return 2 if e.usage else 1
     return 0
 
 
-def run(args):
+def run(args, open_session=open_onnx):
     """cli::segment::run, after the arguments are parsed."""
     outputs = [("--out", args.out)] + ([("--overlay", args.overlay)] if args.overlay else [])
     inputs = [("--depth", args.depth), ("--model", args.model)]
@@ -1372,8 +1379,7 @@ def run(args):
             raise format_error(camera[0], str(e))
     if not os.path.isfile(args.model):
         raise PilesegError(f"{args.model}: No such file or directory")
-    options = ort.SessionOptions()
-    session = ort.InferenceSession(args.model, options, providers=["CPUExecutionProvider"])
+    session = open_session(args.model)
     config = read_config(session)
     if config["pixel_mm"] > 0.0 and camera is None:
         print(
