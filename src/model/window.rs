@@ -142,9 +142,19 @@ impl Window {
     /// The working pixel holding input pixel `p` on the grid shifted by `shift` (`None`
     /// if `p` is outside the window).
     pub fn to_working(&self, p: (usize, usize), shift: (i64, i64)) -> Option<(usize, usize)> {
+        self.working_pixel(p, shift, false)
+    }
+
+    /// The working pixel of `p` on the grid shifted by `shift`; with `near`, a pixel within
+    /// one working pixel outside the grid is taken to the nearest one.
+    fn working_pixel(&self, p: (usize, usize), shift: (i64, i64), near: bool) -> Option<(usize, usize)> {
         let w = |c: usize, o: f64, q: i64, n: usize| {
             let x = ((c as f64 + 0.5 - o) / self.scale - q as f64 / 4.0).floor();
-            (x >= 0.0 && x < n as f64).then_some(x as usize)
+            if x >= 0.0 && x < n as f64 {
+                Some(x as usize)
+            } else {
+                (near && x >= -1.0 && x <= n as f64).then(|| x.clamp(0.0, (n - 1) as f64) as usize)
+            }
         };
         Some((
             w(p.0, self.origin.0, shift.0, self.working.0)?,
@@ -156,14 +166,7 @@ impl Window {
     /// most) puts just outside the grid is taken to the nearest working pixel: every pixel
     /// inside the unshifted window has one on every phase.
     pub fn to_working_near(&self, p: (usize, usize), shift: (i64, i64)) -> Option<(usize, usize)> {
-        let w = |c: usize, o: f64, q: i64, n: usize| {
-            let x = ((c as f64 + 0.5 - o) / self.scale - q as f64 / 4.0).floor();
-            (x >= -1.0 && x <= n as f64).then(|| x.clamp(0.0, (n - 1) as f64) as usize)
-        };
-        Some((
-            w(p.0, self.origin.0, shift.0, self.working.0)?,
-            w(p.1, self.origin.1, shift.1, self.working.1)?,
-        ))
+        self.working_pixel(p, shift, true)
     }
 
     /// Adds `weight ×` the working plane `plane` resampled bilinearly (on the grid shifted

@@ -82,12 +82,18 @@ pub fn export_bop(data: &Path, out: &Path, progress: &(dyn Fn(usize, usize) + Sy
     let camera = json!({"cx": k0.cx, "cy": k0.cy, "fx": k0.fx, "fy": k0.fy,
         "width": k0.width, "height": k0.height, "depth_scale": metas[0].depth_scale_mm});
     write_json(&out.join("camera.json"), &camera)?;
+    let models_dir = out.join("models");
+    std::fs::create_dir_all(&models_dir).map_err(|e| Error::io(&models_dir, e))?;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let shared = settings.setup.is_none().then(|| SceneGenerator::new(&settings.config)).transpose()?;
     let mut infos = Map::new();
     let mut objects = Map::new();
     for (s, chunk) in dirs.chunks(IMAGES_PER_SCENE).enumerate() {
         let scene_dir = out.join("train_pbr").join(format!("{s:06}"));
+        for sub in ["depth", "mask", "mask_visib"] {
+            let d = scene_dir.join(sub);
+            std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
+        }
         let start = s * IMAGES_PER_SCENE;
         let results: Vec<(Image, Vec<ModelEntry>)> = chunk
             .par_iter()
@@ -202,10 +208,6 @@ fn export_image(
         "cam_R_w2c": rows(w2c.rotation.to_matrix()),
         "cam_t_w2c": (w2c.translation * 1000.0).to_array(),
     });
-    for sub in ["depth", "mask", "mask_visib"] {
-        let d = scene_dir.join(sub);
-        std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
-    }
     let depth_src = dir.join("depth.png");
     let bytes = std::fs::read(&depth_src).map_err(|e| Error::io(&depth_src, e))?;
     write_atomic(scene_dir.join("depth").join(format!("{j:06}.png")), &bytes)?;
@@ -235,9 +237,7 @@ fn export_image(
         write_gray8(scene_dir.join("mask").join(format!("{j:06}_{n:06}.png")), &to_255(&amodal))?;
         write_gray8(scene_dir.join("mask_visib").join(format!("{j:06}_{n:06}.png")), &to_255(&visib))?;
         let mesh = model_mm(&inst.render_mesh, inst.scale);
-        let models_dir = out.join("models");
-        std::fs::create_dir_all(&models_dir).map_err(|e| Error::io(&models_dir, e))?;
-        write_atomic(models_dir.join(format!("obj_{obj_id:06}.ply")), &ply_bytes(&mesh))?;
+        write_atomic(out.join("models").join(format!("obj_{obj_id:06}.ply")), &ply_bytes(&mesh))?;
         let what = json!({"scene": dir.file_name().map(|f| f.to_string_lossy().into_owned()),
             "label": o.id, "name": o.name, "scale": o.scale});
         models.push((obj_id, what, model_info(&mesh)));
