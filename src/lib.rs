@@ -41,6 +41,7 @@ pub mod colour;
 pub mod data;
 pub mod error;
 pub mod eval;
+pub mod forest;
 pub mod geom;
 pub mod io;
 pub mod model;
