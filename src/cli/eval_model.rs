@@ -12,7 +12,8 @@ use std::path::PathBuf;
 /// Arguments of `pileseg eval model`.
 #[derive(Args)]
 pub struct EvalModelArgs {
-    /// Weights to score.
+    /// Weights to score, or a structured edge forest (`pileseg forest`: its contours alone
+    /// are scored).
     #[arg(long)]
     model: PathBuf,
     /// Dataset root (scene folders).
@@ -71,7 +72,15 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     super::paths::outside("--json", &args.json, "--data", &args.data)?;
     let mut dirs = super::train::scene_dirs(&args.data)?;
     dirs.truncate(args.max_scenes.unwrap_or(usize::MAX));
-    let mut seg = Segmenter::new(FcnDol::load(&args.model)?);
+    let bytes = std::fs::read(&args.model).map_err(|e| pileseg::Error::io(&args.model, e))?;
+    if pileseg::forest::is_forest(&bytes) {
+        let forest = pileseg::forest::StructuredForest::from_bytes(&bytes, &args.model)?;
+        let json = forest_report(global, &forest, &dirs)?;
+        pileseg::eval::write_json(&args.json, &json)?;
+        println!("{json}");
+        return Ok(());
+    }
+    let mut seg = Segmenter::new(FcnDol::from_bytes(&bytes, &args.model)?);
     seg.set_threshold(args.threshold)?;
     seg.set_views(args.views)?;
     seg.set_phases(args.phases);
@@ -119,4 +128,22 @@ pub fn run(global: &Global, args: EvalModelArgs) -> Result<()> {
     pileseg::eval::write_json(&args.json, &json)?;
     println!("{json}");
     Ok(())
+}
+
+/// `{"contours": {"ods", "ois", "ap"}, "seconds_per_image"}` of a forest over the scenes
+/// `dirs`, their contours scored as for a network.
+pub fn forest_report(
+    global: &Global,
+    forest: &pileseg::forest::StructuredForest,
+    dirs: &[PathBuf],
+) -> Result<serde_json::Value> {
+    let bar = if global.quiet { ProgressBar::hidden() } else { ProgressBar::new(dirs.len() as u64) };
+    let mut evaluation = pileseg::model::ContourEvaluation::default();
+    for dir in dirs {
+        let scene = TrainScene::at_input_size(&pileseg::data::read_scene(dir)?);
+        evaluation.add(&scene.labels, || forest.detect(&scene.depth))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(serde_json::to_value(evaluation.finish()?).expect("report serializes"))
 }

@@ -5,9 +5,11 @@
 
 mod dataset;
 mod demo;
+mod edges;
 mod eval;
 mod eval_model;
 mod export;
+mod forest;
 mod generate;
 mod info;
 mod parse;
@@ -60,6 +62,10 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Check a dataset: every scene complete, readable and consistent, with a content hash.
     Dataset(dataset::DatasetArgs),
+    /// Write the contour probability map of a depth map (a forest or network weights).
+    Edges(edges::EdgesArgs),
+    /// Train a structured edge forest (the contour baseline) on a dataset's depth maps.
+    Forest(forest::ForestArgs),
     /// Export the network for other engines (ONNX).
     Export(export::ExportArgs),
     /// The operator's click tool: a web page over a local HTTP API (and CVAT / Label Studio endpoints).
@@ -109,6 +115,8 @@ pub fn run() -> i32 {
         }
         Command::Demo(args) => demo::run(&global, args),
         Command::Eval(args) => eval::run(args, &global),
+        Command::Edges(args) => edges::run(&global, args),
+        Command::Forest(args) => forest::run(&global, args),
         Command::Export(args) => export::run(&global, args),
         Command::Dataset(args) => dataset::run(&global, args),
         #[cfg(feature = "serve")]

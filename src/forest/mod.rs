@@ -23,7 +23,7 @@ pub mod tree;
 
 pub use detect::{rings, Rings};
 pub use file::{is_forest, FOREST_ARCHITECTURE};
-pub use train::{TrainMap, TrainOptions, TrainReport};
+pub use train::{TrainMap, TrainOptions, TrainReport, MAX_PATCHES};
 use tree::Tree;
 
 use serde::{Deserialize, Serialize};

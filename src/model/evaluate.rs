@@ -121,3 +121,54 @@ impl Evaluation {
         })
     }
 }
+
+/// The report of a contour detector alone (`pileseg eval model` on a forest).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContourReport {
+    /// Contour benchmark of the contour maps.
+    pub contours: ContourScores,
+    /// Mean wall-clock seconds of one contour map.
+    pub seconds_per_image: f64,
+}
+
+/// Accumulates the contour scores of any detector over scenes, as [`Evaluation`] scores
+/// a network's contour head.
+#[derive(Debug, Default)]
+pub struct ContourEvaluation {
+    counts: Vec<crate::eval::ImageCounts>,
+    seconds: f64,
+}
+
+impl ContourEvaluation {
+    /// Scores the map `detect` gives (timed) against the contours of `labels`.
+    pub fn add(
+        &mut self,
+        labels: &crate::Raster<u16>,
+        detect: impl FnOnce() -> Result<crate::Raster<f32>>,
+    ) -> Result<()> {
+        let start = Instant::now();
+        let map = detect()?;
+        self.seconds += start.elapsed().as_secs_f64();
+        if map.size() != labels.size() {
+            return Err(Error::invalid(
+                "contour map",
+                format!("{:?}, the labels are {:?}", map.size(), labels.size()),
+            ));
+        }
+        let gt = gt_contours(labels);
+        self.counts.push(contour_counts(&map, &[gt], &ContourOptions::default())?);
+        Ok(())
+    }
+
+    /// The report over every map added.
+    pub fn finish(&self) -> Result<ContourReport> {
+        if self.counts.is_empty() {
+            return Err(Error::invalid("evaluation", "no contour map to score"));
+        }
+        let c = summarize_contours(&self.counts)?;
+        Ok(ContourReport {
+            contours: ContourScores { ods: c.ods, ois: c.ois, ap: c.ap },
+            seconds_per_image: self.seconds / self.counts.len() as f64,
+        })
+    }
+}

@@ -26,7 +26,7 @@ pub use config::{ClickEncoding, FcnDolConfig, CLICK_DISK_RADIUS_PX, DISK_RADIUS_
 pub use config_limits::{
     MAX_BLOCKS, MAX_FEATURE_MAP, MAX_GROUPS, MAX_LEVELS, MAX_PARAMETERS, MAX_WIDTH, MAX_WORKING_SIDE,
 };
-pub use evaluate::{Evaluation, ModelReport, SeedProtocol};
+pub use evaluate::{ContourEvaluation, ContourReport, Evaluation, ModelReport, SeedProtocol};
 pub use fcn_dol::{FcnDol, SHIPPED_WEIGHTS};
 pub use net::{Network, NetworkBuffers, OUT_CHANNELS};
 pub use phases::Phases;
