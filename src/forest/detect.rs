@@ -23,43 +23,42 @@ pub struct Rings {
     pub bounds: Vec<u32>,
 }
 
-/// The boundary rings (`count` of them) of a `side × side` segmentation.
+/// The boundary rings (`count` of them) of a `side × side` segmentation (`side` ≤ 64).
 pub fn rings(seg: &[u8], side: usize, count: usize) -> Rings {
     let at = |x: usize, y: usize| seg[y * side + x] as f32;
     let d = |a: f32, b: f32, end: bool| if end { b - a } else { 0.5 * (b - a) };
-    let mut inside: Vec<bool> = (0..side * side)
-        .map(|i| {
-            let (x, y) = (i % side, i / side);
+    // Each row as a bit mask (bit x = column x).
+    let mut inside = vec![0u64; side];
+    for (y, row) in inside.iter_mut().enumerate() {
+        for x in 0..side {
             let gx = d(at(x.saturating_sub(1), y), at((x + 1).min(side - 1), y), x == 0 || x == side - 1);
             let gy = d(at(x, y.saturating_sub(1)), at(x, (y + 1).min(side - 1)), y == 0 || y == side - 1);
-            (gx * gx + gy * gy).sqrt() > 0.01
-        })
-        .collect();
-    let mut taken = vec![false; side * side];
+            if (gx * gx + gy * gy).sqrt() > 0.01 {
+                *row |= 1 << x;
+            }
+        }
+    }
+    let full = if side == 64 { u64::MAX } else { (1u64 << side) - 1 };
+    let mut taken = vec![0u64; side];
     let mut out = Rings { pixels: Vec::new(), bounds: vec![0] };
     for _ in 0..count {
-        for i in 0..side * side {
-            if inside[i] && !taken[i] {
-                taken[i] = true;
-                out.pixels.push(i as u16);
+        for y in 0..side {
+            let mut new = inside[y] & !taken[y];
+            taken[y] |= new;
+            while new != 0 {
+                let x = new.trailing_zeros() as usize;
+                out.pixels.push((y * side + x) as u16);
+                new &= new - 1;
             }
         }
         out.bounds.push(out.pixels.len() as u32);
-        inside = (0..side * side)
-            .map(|i| {
-                let (x, y) = ((i % side) as isize, (i / side) as isize);
-                (-1..=1).any(|dy| {
-                    (-1..=1).any(|dx| {
-                        let (xx, yy) = (x + dx, y + dy);
-                        xx >= 0
-                            && yy >= 0
-                            && (xx as usize) < side
-                            && (yy as usize) < side
-                            && taken[yy as usize * side + xx as usize]
-                    })
-                })
-            })
-            .collect();
+        // The 3×3 dilation of everything taken.
+        let grown: Vec<u64> = taken.iter().map(|&r| (r | (r << 1) | (r >> 1)) & full).collect();
+        for y in 0..side {
+            let up = if y > 0 { grown[y - 1] } else { 0 };
+            let down = if y + 1 < side { grown[y + 1] } else { 0 };
+            inside[y] = up | grown[y] | down;
+        }
     }
     out
 }
@@ -148,7 +147,9 @@ impl StructuredForest {
         }
         let ring = &prepared.rings[leaf];
         let sharpen = self.options.sharpen.min(ring.bounds.len().saturating_sub(2));
-        let mut s: Vec<u8> = self.trees[t].segs[leaf * g * g..(leaf + 1) * g * g].to_vec();
+        let mut buf = [0u8; 64 * 64];
+        let s = &mut buf[..g * g];
+        s.copy_from_slice(&self.trees[t].segs[leaf * g * g..(leaf + 1) * g * g]);
         let neighbours = |i: usize| -> [usize; 4] {
             let (x, y) = (i % g, i / g);
             [

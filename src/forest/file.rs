@@ -34,6 +34,11 @@ fn pack(labels: &[u8], b: usize, out: &mut Vec<u8>) {
 }
 
 fn unpack(bytes: &[u8], b: usize, n: usize) -> Vec<u8> {
+    match b {
+        0 => return vec![0; n],
+        1 => return (0..n).map(|i| (bytes[i / 8] >> (i % 8)) & 1).collect(),
+        _ => {}
+    }
     (0..n)
         .map(|i| (0..b).fold(0u8, |acc, k| acc | (((bytes[(i * b + k) / 8] >> ((i * b + k) % 8)) & 1) << k)))
         .collect()

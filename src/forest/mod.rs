@@ -201,7 +201,17 @@ impl StructuredForest {
                 let segs: Vec<&[u8]> = tree.segs.chunks(g2).collect();
                 Prepared {
                     nsegs: segs.iter().map(|s| s.iter().max().map_or(1, |&m| m.saturating_add(1))).collect(),
-                    rings: segs.iter().map(|s| rings(s, options.label, options.sharpen + 1)).collect(),
+                    // A leaf of one segment has no boundary: no rings to find.
+                    rings: segs
+                        .iter()
+                        .map(|s| {
+                            if s.iter().all(|&l| l == 0) {
+                                Rings::default()
+                            } else {
+                                rings(s, options.label, options.sharpen + 1)
+                            }
+                        })
+                        .collect(),
                 }
             })
             .collect();
