@@ -220,7 +220,7 @@ fn sizes_from_files_are_checked_before_allocating() {
                 arg(&out),
             ],
             1,
-            "GiB",
+            "side limit",
         ),
         case(
             "an RGB pair",

@@ -33,20 +33,24 @@ fn check_inputs(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Re
     if left.width < 2 || left.height < 1 {
         return Err(Error::shape("sgm::match_pair", format!("{}x{} is too small", left.width, left.height)));
     }
-    let bytes = left
-        .width
-        .checked_mul(left.height)
-        .and_then(|n| n.checked_mul(params.num_disp))
-        .and_then(|n| n.checked_mul(2));
-    if bytes.is_none_or(|b| b > MAX_VOLUME_BYTES) {
+    if left.width > MAX_STEREO_SIDE || left.height > MAX_STEREO_SIDE {
         return Err(Error::invalid(
             "stereo pair",
             format!(
-                "{}x{} with {} disparities needs a cost volume of {:.1} GiB, more than the {} GiB limit: crop or downscale the pair, or search fewer disparities",
-                left.width,
-                left.height,
+                "{}x{} is larger than the {MAX_STEREO_SIDE}-pixel side limit: crop or downscale the pair",
+                left.width, left.height
+            ),
+        ));
+    }
+    let band = 2 * BAND_MARGIN + MIN_BAND_ROWS;
+    if left.width * params.num_disp * 2 * band > MAX_VOLUME_BYTES {
+        return Err(Error::invalid(
+            "stereo pair",
+            format!(
+                "{} disparities over {} columns need {:.1} GiB for a band of {band} rows, more than the {} GiB limit: search fewer disparities or crop the pair",
                 params.num_disp,
-                (left.width as f64 * left.height as f64 * params.num_disp as f64 * 2.0) / f64::from(1u32 << 30),
+                left.width,
+                (left.width * params.num_disp * 2 * band) as f64 / f64::from(1u32 << 30),
                 MAX_VOLUME_BYTES >> 30
             ),
         ));
@@ -54,15 +58,71 @@ fn check_inputs(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Re
     Ok(())
 }
 
-/// The largest cost volume the matcher builds (width × height × disparities × 2 bytes):
-/// 4 GiB, so a 1920×1080 pair with 256 disparities (1 GiB) works and an absurd size
-/// fails before it allocates.
-pub const MAX_VOLUME_BYTES: usize = 4 << 30;
+/// The largest cost volume the matcher builds at once (width × rows × disparities × 2
+/// bytes): 1 GiB. A larger pair is matched in bands of rows ([`match_raw`]), so a
+/// 1920×1080 pair with 256 disparities (1 GiB) is one volume and a 4K pair with 256
+/// disparities is four bands.
+pub const MAX_VOLUME_BYTES: usize = 1 << 30;
+
+/// The largest side of a stereo pair, pixels.
+pub const MAX_STEREO_SIDE: usize = 8192;
+
+/// Rows of context above and below each band, matched and then dropped: the vertical and
+/// diagonal paths reach the kept rows with this much of their history (beyond ~40 rows
+/// their weight is negligible; measured in the tests).
+pub const BAND_MARGIN: usize = 64;
+
+/// The fewest rows a band keeps.
+const MIN_BAND_ROWS: usize = 32;
 
 /// Census costs, path aggregation, selection (WTA, texture and uniqueness tests) and
 /// sub-pixel refinement for a rectified pair of 8-bit grey images of the same size.
+///
+/// A pair whose cost volume is larger than [`MAX_VOLUME_BYTES`] is matched in bands of
+/// rows, each with [`BAND_MARGIN`] rows of context on both sides; the result then
+/// differs from one volume's only where the paths crossing a band edge would still
+/// have carried information from beyond its margin.
 pub fn match_raw(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Result<RawDisparities> {
     check_inputs(left, right, params)?;
+    match_in_bands(left, right, params, MAX_VOLUME_BYTES)
+}
+
+/// [`match_raw`] with volumes of at most `band_bytes` (checked inputs).
+pub(crate) fn match_in_bands(
+    left: &Raster<u8>,
+    right: &Raster<u8>,
+    params: &SgmParams,
+    band_bytes: usize,
+) -> Result<RawDisparities> {
+    let (w, h) = left.size();
+    let row_bytes = w * params.num_disp * 2;
+    let fit = band_bytes / row_bytes.max(1);
+    if fit >= h {
+        return match_volume(left, right, params);
+    }
+    let keep = fit.saturating_sub(2 * BAND_MARGIN).max(MIN_BAND_ROWS);
+    let mut out = RawDisparities {
+        left: Raster::filled(w, h, f32::INFINITY),
+        right: Raster::filled(w, h, f32::INFINITY),
+    };
+    let rows = |img: &Raster<u8>, a: usize, b: usize| Raster {
+        width: w,
+        height: b - a,
+        data: img.data[a * w..b * w].to_vec(),
+    };
+    for y0 in (0..h).step_by(keep) {
+        let y1 = (y0 + keep).min(h);
+        let (a, b) = (y0.saturating_sub(BAND_MARGIN), (y1 + BAND_MARGIN).min(h));
+        let band = match_volume(&rows(left, a, b), &rows(right, a, b), params)?;
+        let from = (y0 - a) * w..(y1 - a) * w;
+        out.left.data[y0 * w..y1 * w].copy_from_slice(&band.left.data[from.clone()]);
+        out.right.data[y0 * w..y1 * w].copy_from_slice(&band.right.data[from]);
+    }
+    Ok(out)
+}
+
+/// The matcher on one cost volume of the whole pair.
+fn match_volume(left: &Raster<u8>, right: &Raster<u8>, params: &SgmParams) -> Result<RawDisparities> {
     let (w, h) = left.size();
     let volume = CostVolume::new(left, right, params);
     let sel = Selection {
@@ -140,4 +200,70 @@ pub fn match_depth(
     let disparity = match_pair(left, right, params)?;
     let depth = rig.depth_raster_from_disparity(&disparity)?;
     Ok((disparity, depth))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random-dot pair `w × h`: the right image is noise, the left the right shifted by
+    /// a disparity that is 6 on the left half, 11 on the right, 14 in a box.
+    fn pair(w: usize, h: usize) -> (Raster<u8>, Raster<u8>) {
+        let mut s = 12345u64;
+        let right = Raster::from_vec(
+            w,
+            h,
+            (0..w * h)
+                .map(|_| {
+                    s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (s >> 56) as u8
+                })
+                .collect(),
+        )
+        .unwrap();
+        let mut left = right.clone();
+        for y in 0..h {
+            for x in 0..w {
+                let d = if (w / 3..w / 2).contains(&x) && (h / 3..2 * h / 3).contains(&y) {
+                    14
+                } else if x < w / 2 {
+                    6
+                } else {
+                    11
+                };
+                *left.get_mut(x, y) = *right.get(x.saturating_sub(d), y);
+            }
+        }
+        (left, right)
+    }
+
+    #[test]
+    fn bands_give_the_single_volume_result() {
+        let (w, h) = (120, 400);
+        let (left, right) = pair(w, h);
+        let params = SgmParams::with_range(0, 16);
+        let whole = match_volume(&left, &right, &params).unwrap();
+        // Bands of 200 rows, 72 kept: six bands.
+        let banded = match_in_bands(&left, &right, &params, w * 16 * 2 * 200).unwrap();
+        let same = |a: &Raster<f32>, b: &Raster<f32>| {
+            a.data.iter().zip(&b.data).filter(|(&x, &y)| x == y || (x - y).abs() < 1e-4).count()
+        };
+        for (a, b) in [(&whole.left, &banded.left), (&whole.right, &banded.right)] {
+            let agree = same(a, b) as f64 / (w * h) as f64;
+            assert!(agree > 0.995, "{:.4} of the pixels agree", agree);
+        }
+        // One volume when it fits.
+        assert_eq!(match_in_bands(&left, &right, &params, 1 << 30).unwrap(), whole);
+    }
+
+    #[test]
+    fn limits_name_the_side_and_the_band() {
+        let big =
+            Raster { width: MAX_STEREO_SIDE + 1, height: 2, data: vec![0u8; (MAX_STEREO_SIDE + 1) * 2] };
+        let e = match_raw(&big, &big, &SgmParams::with_range(0, 16)).unwrap_err().to_string();
+        assert!(e.contains("side limit"), "{e}");
+        let wide = Raster { width: 8192, height: 2, data: vec![0u8; 8192 * 2] };
+        let e = match_raw(&wide, &wide, &SgmParams::with_range(0, 512)).unwrap_err().to_string();
+        assert!(e.contains("band of"), "{e}");
+    }
 }

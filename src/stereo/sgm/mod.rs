@@ -14,5 +14,7 @@ pub mod params;
 pub mod select;
 pub mod subpixel;
 
-pub use matcher::{match_depth, match_pair, match_raw, RawDisparities, MAX_VOLUME_BYTES};
+pub use matcher::{
+    match_depth, match_pair, match_raw, RawDisparities, BAND_MARGIN, MAX_STEREO_SIDE, MAX_VOLUME_BYTES,
+};
 pub use params::{Paths, SgmParams};
