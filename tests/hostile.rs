@@ -1,5 +1,5 @@
 //! Hostile and careless command lines, each with the exit code and the message it must
-//! give: usage errors exit 2 before anything runs, runtime errors exit 1 with one line,
+//! give: usage errors exit 2 before anything runs, runtime errors exit 1, both with one line,
 //! and no case panics, aborts, hangs, allocates without bound or overwrites an input.
 //! Every input is made by code here; none is a large file.
 
@@ -28,7 +28,8 @@ fn run(cases: &[Case]) {
         assert_eq!(out.status.code(), Some(c.code), "{}: {args:?}\n{err}", c.name);
         assert!(err.contains(c.needle), "{}: `{}` not in\n{err}", c.name, c.needle);
         assert!(!err.contains("panicked"), "{}: {err}", c.name);
-        if c.code == 1 {
+        // Runtime and usage errors alike: one line.
+        if c.code != 0 {
             assert_eq!(err.trim_end().lines().count(), 1, "{}: one line\n{err}", c.name);
         }
     }

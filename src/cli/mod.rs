@@ -84,16 +84,20 @@ pub fn run() -> i32 {
     let parsed = Cli::command().try_get_matches().and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     let (cli, matches) = match parsed {
         Ok(parsed) => parsed,
+        Err(e) if e.use_stderr() => {
+            eprintln!("{}", usage_line(&e));
+            return 2;
+        }
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+            // --help and --version.
             let _ = e.print();
-            return code;
+            return 0;
         }
     };
     #[cfg(feature = "serve")]
     if let Command::Serve(args) = &cli.command {
         if let Err(msg) = serve::check(args) {
-            let _ = Cli::command().error(clap::error::ErrorKind::ArgumentConflict, msg).print();
+            eprintln!("{}", usage_line(&Cli::command().error(clap::error::ErrorKind::ArgumentConflict, msg)));
             return 2;
         }
     }
@@ -133,6 +137,22 @@ pub fn run() -> i32 {
             eprintln!("pileseg: {e}");
             1
         }
+    }
+}
+
+/// A usage error on one line: clap's message (its first paragraph, the lines joined) and
+/// where to look, e.g. `pileseg: the following required arguments were not provided:
+/// --num-disp <NUM_DISP> (see pileseg stereo --help)`.
+fn usage_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let message: Vec<&str> = text.lines().map(str::trim).take_while(|l| !l.is_empty()).collect();
+    let message = message.join(" ");
+    let message = message.strip_prefix("error: ").unwrap_or(&message);
+    // The subcommand named on the command line, for the pointer to its help.
+    let sub = std::env::args().skip(1).find(|a| Command::has_subcommand(a));
+    match sub {
+        Some(sub) => format!("pileseg: {message} (see pileseg {sub} --help)"),
+        None => format!("pileseg: {message} (see pileseg --help)"),
     }
 }
 
