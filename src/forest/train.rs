@@ -79,7 +79,8 @@ impl StructuredForest {
                 format!("{} (2 to {MAX_PATCHES} per tree)", train.patches),
             ));
         }
-        if !(0.0..=1.0).contains(&train.positive_fraction) || !(train.contour_radius >= 0.0) {
+        let radius_ok = train.contour_radius.is_finite() && train.contour_radius >= 0.0;
+        if !(0.0..=1.0).contains(&train.positive_fraction) || !radius_ok {
             return Err(Error::invalid("positive_fraction", "a fraction in [0, 1], and a radius ≥ 0"));
         }
         for (i, m) in maps.iter().enumerate() {
