@@ -1,10 +1,12 @@
 #!/bin/sh
-# The whole recipe in one script, sized for the 2-hour budget on 2 cores (docs/training.md,
-# "The recipe"; research log, finding 31): stages 1-2 of docs/train_shipped.sh (32.5 min
-# idle), the fine level added and trained with one click for 3 epochs on the 320x240 and
-# 640x480 default sets (docs/train_mixed.sh, ~49 min idle), then the corrective-click,
-# metric stage for one epoch on the five training sets (docs/train_corrections.sh, ~22 min
-# idle): about 104 min on idle cores.
+# An experiment for a recipe within 2 hours (docs/research-log.md, 2026-12-22, finding 31):
+# the shipped recipe with its mixed stage cut from 5 epochs to 3 and its corrective stage
+# run for one whole epoch: stages 1-2 of docs/train_shipped.sh (32.5 min idle), the fine
+# level added and trained with one click for 3 epochs on the 320x240 and 640x480 default
+# sets (docs/train_mixed.sh), then the corrective-click, metric stage for one epoch on the
+# five training sets (docs/train_corrections.sh): about 97 min on idle cores (158 min here
+# beside other work). Not the shipped weights: one click on the default setup within
+# 0.005 IoU of them, corrections weaker (finding 31).
 # Re-running resumes.
 # Usage: sh docs/train_recipe.sh PILESEG_BINARY DATA_ROOT RUN_DIR
 # DATA_ROOT holds ds_train, ds_train_640, V320, V640, V1280 (docs/training.md, "Datasets").
