@@ -8,7 +8,8 @@ use pileseg::forest::{channels, ForestOptions, StructuredForest};
 
 fn forest(c: &mut Criterion) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/edge_forest.safetensors");
-    let forest = StructuredForest::load(path).expect("the shipped forest");
+    let forest = StructuredForest::load(path)
+        .expect("the shipped forest (in the repository, not in the published crate)");
     let generator = SceneGenerator::new(&GeneratorConfig::default()).expect("default config");
     let (scene, _) = generator.generate(3).expect("scene");
     let depth = scene.depth_m();
