@@ -164,6 +164,19 @@ mod spatial {
         }
 
         #[test]
+        fn reshaping(n in 1usize..3, c in 1usize..4, h in 1usize..4, w in 1usize..4, seed in 0u64..1000) {
+            // a flat head seen as a map and back: the gradient follows the values
+            let x = random(&[n, c * h * w, 1, 1], -1.0, 1.0, seed);
+            let mut store = ParamStore::new();
+            check_gradients(&mut store, std::slice::from_ref(&x), 8, &|t, v| ops::reshape(t, v[0], &[n, c, h, w]));
+            let mut tape = Tape::new(&store);
+            let xi = tape.input(x.clone());
+            prop_assert!(ops::reshape(&mut tape, xi, &[n, c * h * w + 1]).is_err());
+            let y = ops::reshape(&mut tape, xi, &[n, c, h, w]).unwrap();
+            prop_assert_eq!(tape.value(y).data(), x.data());
+        }
+
+        #[test]
         fn concat(n in 1usize..3, c1 in 1usize..4, c2 in 1usize..4, h in 1usize..4, w in 1usize..4, seed in 0u64..1000) {
             // ∂parts = the channel slices of ∂y; a part used twice gets both slices
             let (a, b) = (random(&[n, c1, h, w], -1.0, 1.0, seed), random(&[n, c2, h, w], -1.0, 1.0, seed + 1));

@@ -7,6 +7,7 @@ mod conv;
 mod group_norm;
 mod loss;
 mod pool;
+mod shape;
 mod upsample;
 
 pub use activation::{relu, relu_mask_in_place, sigmoid, sigmoid_f32};
@@ -18,4 +19,5 @@ pub use loss::{
     dual_objective, softplus_f32, weighted_logistic, weighted_logistic_channels, DualLossWeights,
 };
 pub use pool::{max_pool2d, max_unpool2d, PoolIndices};
+pub use shape::reshape;
 pub use upsample::{subsample2x, upsample_bilinear2x, upsample_nearest2x};
