@@ -3,7 +3,7 @@
 //! normalised gradient magnitude and its 4 orientation histograms, all at half resolution;
 //! smoothed once for the pixel features and once, more, for the self-similarity ones.
 
-use super::filters::{conv_tri, gradient_hist, gradient_mag, half};
+use super::filters::{conv_tri, fold, gradient_hist, gradient_mag, half};
 use super::ForestOptions;
 
 /// Number of channels for depth input: 1 + 2 scales × (1 magnitude + orientations).
@@ -125,14 +125,6 @@ fn shrink_by(src: &[f32], width: usize, height: usize, factor: usize) -> Vec<f32
 /// `src` (`w × h`) padded symmetrically by `r` on every side, then on the right and bottom
 /// up to `wp × hp` (≥ `w + 2r`, `h + 2r`).
 pub fn pad<T: Copy>(src: &[T], w: usize, h: usize, r: usize, wp: usize, hp: usize) -> Vec<T> {
-    let fold = |i: isize, n: usize| -> usize {
-        let n = n as isize;
-        let mut i = i.rem_euclid(2 * n);
-        if i >= n {
-            i = 2 * n - 1 - i;
-        }
-        i as usize
-    };
     let mut out = Vec::with_capacity(wp * hp);
     for y in 0..hp {
         let sy = fold(y as isize - r as isize, h);

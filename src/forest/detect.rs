@@ -100,7 +100,7 @@ impl StructuredForest {
                 for row in rows {
                     for col in 0..w1 {
                         let origin = (row * o.stride / o.shrink) * chns.width + col * o.stride / o.shrink;
-                        for t in 0..o.trees_eval.min(self.trees.len()) {
+                        for t in 0..o.trees_eval {
                             let t1 = (((row + col) % 2) * o.trees_eval + t) % self.trees.len();
                             let tree = &self.trees[t1];
                             let leaf = descend(tree, &layout, &chns, origin);
@@ -121,8 +121,7 @@ impl StructuredForest {
                 *d += s;
             }
         }
-        let trees_eval = o.trees_eval.min(self.trees.len());
-        let mut t = (o.stride * o.stride) as f32 / (g * g) as f32 / trees_eval as f32;
+        let mut t = (o.stride * o.stride) as f32 / (g * g) as f32 / o.trees_eval as f32;
         t *= match o.sharpen {
             0 => 2.0,
             1 => 1.8,

@@ -5,7 +5,7 @@
 /// Index of `i` (possibly outside `0..n`) under symmetric padding: `-1 → 0`, `-2 → 1`,
 /// `n → n-1`, … (the edge sample is repeated, as `imPad(…, 'symmetric')`). Folds again if
 /// the pad is longer than the plane.
-fn fold(i: isize, n: usize) -> usize {
+pub(crate) fn fold(i: isize, n: usize) -> usize {
     let n = n as isize;
     let period = 2 * n;
     let mut i = i.rem_euclid(period);

@@ -192,8 +192,11 @@ impl StructuredForest {
                 }
             }
         }
-        if trees.is_empty() {
-            return Err(crate::Error::invalid("forest", "no trees"));
+        if trees.len() != options.trees {
+            return Err(crate::Error::invalid(
+                "forest",
+                format!("{} trees, the options say {}", trees.len(), options.trees),
+            ));
         }
         let prepared = trees
             .iter()

@@ -171,15 +171,7 @@ fn train_tree(maps: &[TrainMap], o: &ForestOptions, train: &TrainOptions, t: usi
             }
             let (lx, ly) = (x0 + (o.patch - g) / 2, y0 + (o.patch - g) / 2);
             let patch: Vec<u16> = (0..g * g).map(|i| lab.data[(ly + i / g) * wp + lx + i % g]).collect();
-            let mut map16 = std::collections::HashMap::new();
-            let squeezed: Vec<u8> = patch
-                .iter()
-                .map(|&l| {
-                    let next = map16.len() as u8;
-                    *map16.entry(l).or_insert(next)
-                })
-                .collect();
-            labels.extend(canonical(&squeezed));
+            labels.extend(canonical(&patch));
         }
         count += chosen.len();
     }

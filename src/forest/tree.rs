@@ -57,17 +57,17 @@ pub struct GrowOptions {
 }
 
 /// Renumbers a patch's labels from 0 in order of first appearance.
-pub fn canonical(patch: &[u8]) -> Vec<u8> {
-    let mut map = [u8::MAX; 256];
-    let mut next = 0u8;
+/// (A patch has at most 256 distinct labels: one per pixel of a 16×16 patch.)
+pub fn canonical<T: Copy + PartialEq>(patch: &[T]) -> Vec<u8> {
+    let mut seen: Vec<T> = Vec::new();
     patch
         .iter()
-        .map(|&l| {
-            if map[l as usize] == u8::MAX {
-                map[l as usize] = next;
-                next += 1;
+        .map(|&l| match seen.iter().position(|&s| s == l) {
+            Some(i) => i as u8,
+            None => {
+                seen.push(l);
+                (seen.len() - 1) as u8
             }
-            map[l as usize]
         })
         .collect()
 }
@@ -96,16 +96,13 @@ pub fn grow(data: &TreeData<'_>, opts: &GrowOptions, rng: &mut StdRng) -> Tree {
             tried.sort_unstable();
             best_split(data, &ids, &d.classes, &tried)
         };
-        let accepted = split.and_then(|(f, thr, gain)| {
+        let accepted = split.filter(|s| s.2 > 1e-10).and_then(|(f, thr, _)| {
             let column = &data.features[f * data.samples..(f + 1) * data.samples];
-            let left = ids.iter().filter(|&&i| column[i as usize] < thr).count();
-            (gain > 1e-10 && left >= opts.min_child && n - left >= opts.min_child).then_some((f, thr))
+            let (left, right): (Vec<u32>, Vec<u32>) = ids.iter().partition(|&&i| column[i as usize] < thr);
+            (left.len() >= opts.min_child && right.len() >= opts.min_child).then_some((f, thr, left, right))
         });
         match accepted {
-            Some((f, thr)) => {
-                let column = &data.features[f * data.samples..(f + 1) * data.samples];
-                let (left, right): (Vec<u32>, Vec<u32>) =
-                    ids.iter().partition(|&&i| column[i as usize] < thr);
+            Some((f, thr, left, right)) => {
                 let first = tree.fid.len();
                 tree.fid[k] = data.fids[f];
                 tree.thr[k] = thr;

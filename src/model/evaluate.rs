@@ -65,7 +65,7 @@ pub struct ModelReport {
 /// Accumulates per-scene scores; [`Evaluation::finish`] gives the report.
 #[derive(Debug, Default)]
 pub struct Evaluation {
-    contours: Vec<crate::eval::ImageCounts>,
+    contours: ContourEvaluation,
     instances: Vec<ImageInstances>,
     click_seconds: f64,
     clicks: usize,
@@ -95,12 +95,7 @@ impl Evaluation {
             self.clicks += 1;
             proposals.push(mask.clone());
             if k == 0 {
-                let gt = gt_contours(&scene.labels);
-                self.contours.push(contour_counts(
-                    seg.contour_probability(),
-                    &[gt],
-                    &ContourOptions::default(),
-                )?);
+                self.contours.push(seg.contour_probability(), &scene.labels)?;
             }
         }
         let max_dist = ContourOptions::default().max_dist;
@@ -110,12 +105,11 @@ impl Evaluation {
 
     /// The report over every scene added.
     pub fn finish(&self) -> Result<ModelReport> {
-        if self.contours.is_empty() {
+        if self.contours.counts.is_empty() {
             return Err(Error::invalid("evaluation", "no scene had a click to score"));
         }
-        let c = summarize_contours(&self.contours)?;
         Ok(ModelReport {
-            contours: ContourScores { ods: c.ods, ois: c.ois, ap: c.ap },
+            contours: self.contours.scores()?,
             instances: summarize_instances(&self.instances),
             seconds_per_click: self.click_seconds / self.clicks.max(1) as f64,
         })
@@ -149,15 +143,25 @@ impl ContourEvaluation {
         let start = Instant::now();
         let map = detect()?;
         self.seconds += start.elapsed().as_secs_f64();
+        self.push(&map, labels)
+    }
+
+    /// Scores `map` against the contours of `labels` (same size).
+    fn push(&mut self, map: &crate::Raster<f32>, labels: &crate::Raster<u16>) -> Result<()> {
         if map.size() != labels.size() {
             return Err(Error::invalid(
                 "contour map",
                 format!("{:?}, the labels are {:?}", map.size(), labels.size()),
             ));
         }
-        let gt = gt_contours(labels);
-        self.counts.push(contour_counts(&map, &[gt], &ContourOptions::default())?);
+        self.counts.push(contour_counts(map, &[gt_contours(labels)], &ContourOptions::default())?);
         Ok(())
+    }
+
+    /// The benchmark over every map added.
+    fn scores(&self) -> Result<ContourScores> {
+        let c = summarize_contours(&self.counts)?;
+        Ok(ContourScores { ods: c.ods, ois: c.ois, ap: c.ap })
     }
 
     /// The report over every map added.
@@ -165,9 +169,8 @@ impl ContourEvaluation {
         if self.counts.is_empty() {
             return Err(Error::invalid("evaluation", "no contour map to score"));
         }
-        let c = summarize_contours(&self.counts)?;
         Ok(ContourReport {
-            contours: ContourScores { ods: c.ods, ois: c.ois, ap: c.ap },
+            contours: self.scores()?,
             seconds_per_image: self.seconds / self.counts.len() as f64,
         })
     }
